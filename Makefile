@@ -1,0 +1,40 @@
+# Two commands do everything on a fresh machine (Python ≥ 3.11, pip, gcc):
+#   make verify   — set up, run the verification studies, write reports/
+#   make test     — set up, run the fast test suite
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+QUICK  ?=
+
+.PHONY: install test test-slow verify lint format figures clean
+
+install: $(STAMP)
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --upgrade pip
+	$(PY) -m pip install -e '.[dev]'
+	touch $(STAMP)
+
+test: $(STAMP)
+	$(PY) -m pytest
+
+test-slow: $(STAMP)
+	$(PY) -m pytest -m slow
+
+verify: $(STAMP)
+	$(PY) -m verification $(if $(QUICK),--quick,)
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+
+format: $(STAMP)
+	$(VENV)/bin/ruff format .
+	$(VENV)/bin/ruff check --fix .
+
+clean:
+	rm -rf $(VENV) out .pytest_cache .ruff_cache
+
+-include viz/figures.mk

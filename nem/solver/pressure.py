@@ -1,0 +1,81 @@
+"""Discontinuous (C⁻¹) pressure spaces and their divergence operators G, with G v = ∫ q div v r dΩ.
+
+- ``"node"``: one pressure per node. With nodal integration (SCNI) it is constant on the node's
+  cell, so G is the cell's mass flux ∮ r v·n dΓ. With Gauss integration it is the seed's eq. 23,
+  p_h(x) = Σ_I p_I / n(x) over the n(x) natural neighbours of x.
+- ``"triangle"``: one pressure per α-shape triangle (the P1–P0 analogue); G is the exact
+  axisymmetric mass flux ∮_∂T r v·n dΓ of each triangle (2-point Gauss per edge).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+from nem.solver.assembly import divergence_operator
+from nem.solver.integration import IntegrationRule, ShapeFunction
+from nem.solver.quadrature import segment_rule, triangle_areas
+
+PRESSURES = ("node", "triangle")
+
+
+def divergence_matrix(kind: str, rule: IntegrationRule, domain, shape: ShapeFunction):
+    """(G, to_nodes): G (n_p × 2n) and the averaging map (n × n_p) of pressures to the nodes."""
+    if kind == "node":
+        return _node_divergence(rule), sp.identity(len(domain.nodes), format="csr")
+    if kind == "triangle":
+        return _triangle_divergence(domain, shape), _triangle_to_nodes(domain)
+    raise ValueError(f"pressure = {kind!r} is not known: choose one of {PRESSURES}")
+
+
+def _node_divergence(rule: IntegrationRule) -> sp.csr_matrix:
+    weighted_div = sp.diags(rule.weights) @ divergence_operator(rule)
+    if rule.nodal:
+        return weighted_div.tocsr()
+    support = rule.values.copy()
+    support.data = (support.data > 0.0).astype(float)  # natural neighbours of each point
+    support.eliminate_zeros()
+    psi = sp.diags(1.0 / np.asarray(support.sum(axis=1)).ravel()) @ support  # eq. 23
+    return (psi.T @ weighted_div).tocsr()
+
+
+def _triangle_divergence(domain, shape: ShapeFunction, points_per_edge: int = 2) -> sp.csr_matrix:
+    nodes, tri = domain.nodes, domain.triangles
+    m, n = len(tri), len(nodes)
+    edges = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])  # ccw: domain left
+    owner = np.tile(np.arange(m), 3)
+    key = np.sort(edges, axis=1)
+    uniq, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
+    inverse = inverse.ravel()
+    # evaluate each geometric edge once, in the orientation of its first triangle
+    p0, p1 = nodes[edges[first, 0]], nodes[edges[first, 1]]
+    xi, wxi = segment_rule(points_per_edge)
+    pts = p0[:, None] + xi[None, :, None] * (p1 - p0)[:, None]
+    d = p1 - p0
+    normal_len = np.stack([d[:, 1], -d[:, 0]], axis=1)  # outward for the first triangle, × length
+    phi = shape(nodes, pts.reshape(-1, 2), domain).values  # (E*g, n)
+    w = wxi[None, :] * pts[..., 0]  # (E, g) ∫ r ds / length
+    # sign +1 for the triangle that defined the orientation, −1 for its neighbour
+    sign = np.where(np.arange(len(edges)) == first[inverse], 1.0, -1.0)
+    g = len(xi)
+    rows = np.repeat(owner, g)
+    cols = (inverse[:, None] * g + np.arange(g)[None, :]).ravel()
+    out = []
+    for comp in range(2):
+        val = (sign[:, None] * w[inverse] * normal_len[inverse, comp][:, None]).ravel()
+        flux = sp.csr_matrix((val, (rows, cols)), shape=(m, len(uniq) * g)) @ phi
+        out.append(flux)
+    return sp.hstack(out, format="csr")
+
+
+def _triangle_to_nodes(domain) -> sp.csr_matrix:
+    """Area-weighted average of the triangle pressures around each node."""
+    nodes, tri = domain.nodes, domain.triangles
+    area = np.abs(triangle_areas(nodes, tri))
+    m = sp.csr_matrix(
+        (np.repeat(area, 3), (tri.ravel(), np.repeat(np.arange(len(tri)), 3))),
+        shape=(len(nodes), len(tri)),
+    )
+    total = np.asarray(m.sum(axis=1)).ravel()
+    total[total == 0.0] = 1.0  # orphan node: no triangle, pressure reported as 0
+    return (sp.diags(1.0 / total) @ m).tocsr()

@@ -1,0 +1,215 @@
+"""Updated-Lagrangian NEM stepper: the seed's scheme (Cueto et al. 2008, §Discrete model).
+
+Per step: orientation a at the nodes by ``nem.physics.orientation.step`` with the nodal velocity
+gradient (SCNI-smoothed; the seed's eq. 30 is undefined at the nodes); nodes move with the fluid,
+x ← x + Δt v (eq. 27, or the midpoint rule); Delaunay + α-shape again; the mixed Stokes problem
+is solved on the new cloud. A node that reaches the plate is put on it and sticks (no slip).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from numpy.typing import NDArray
+
+from nem import exact
+from nem.errors import BlowUp, InputError
+from nem.geometry import alpha_shape
+from nem.interp import laplace, sibson
+from nem.io import Snapshot
+from nem.layout import initial_nodes
+from nem.physics import kinematics, orientation
+from nem.scene import Scene
+from nem.solver.integration import IntegrationRule, gauss_rule, scni_rule
+from nem.solver.stokes import StokesSolution, solve_stokes, traction_vector
+
+SHAPE_FUNCTIONS = {"sibson": sibson, "laplace": laplace}
+
+
+class NemStepper:
+    """One NEM discretisation of one scene (driver protocol: see ``nem.driver``)."""
+
+    def __init__(self, scene: Scene, *, solver: str = "nem", nodes: NDArray | None = None):
+        self.scene = scene
+        self.name = solver
+        self.shape = SHAPE_FUNCTIONS[scene.nem.interpolant]
+        self.nodes = initial_nodes(scene.geometry) if nodes is None else np.array(nodes, float)
+        n = len(self.nodes)
+        self.on_plate = self.nodes[:, 1] == 0.0
+        self.on_axis = self.nodes[:, 0] == 0.0
+        self.on_lateral = np.isclose(self.nodes[:, 0], scene.geometry.radius) & (
+            scene.geometry.lateral != "free"
+        )
+        self.evolve_orientation = scene.suspension.Np > 0.0 or scene.output.orientation
+        self.a = np.broadcast_to(np.eye(3) / 3.0, (n, 3, 3)).copy()
+        self.t = 0.0
+        self.timings: dict[str, float] = {}
+
+    # -- driver protocol -------------------------------------------------------------------
+    def header(self) -> dict:
+        s = self.scene
+        return {
+            "solver": self.name,
+            "parameters": {
+                "viscosity": s.fluid.viscosity,
+                "density": s.fluid.density,
+                "omega": s.fluid.omega,
+                "Np": s.suspension.Np,
+                "Dr": s.suspension.Dr,
+                "k": s.suspension.k,
+            },
+            "scene": s.to_dict(),
+        }
+
+    def solve(self) -> None:
+        """Geometry, shape functions, assembly and solve on the current cloud."""
+        tic = time.perf_counter()
+        try:
+            self.domain = alpha_shape(self.nodes, self.scene.nem.alpha)
+        except InputError as exc:
+            raise BlowUp(f"α-shape failed: {exc}") from exc
+        if len(self.domain.orphans):
+            raise BlowUp(
+                f"α-shape left {len(self.domain.orphans)} node(s) outside the fluid "
+                f"(first: {int(self.domain.orphans[0])}); the film tore at α = {self.scene.nem.alpha}"
+            )
+        t_geometry = time.perf_counter() - tic
+        tic = time.perf_counter()
+        self.rule = self._integration_rule()
+        self.nodal_rule = self.rule if self.rule.nodal else None
+        if self.nodal_rule is None and self.evolve_orientation:
+            self.nodal_rule = scni_rule(self.domain, self.shape)
+        t_shape = time.perf_counter() - tic
+        self.solution = self._solve_stokes()
+        self.timings = {
+            "geometry_s": t_geometry,
+            "shape_s": t_shape,
+            "assembly_s": self.solution.info["assembly_s"],
+            "solve_s": self.solution.info["solve_s"],
+        }
+
+    def advance(self, dt: float) -> None:
+        """One step of size ``dt`` from the current (solved) state."""
+        if self.evolve_orientation:
+            s = self.scene.suspension
+            self.a = orientation.step(
+                self.a,
+                self.velocity_gradient(),
+                dt,
+                k=s.k,
+                Dr=s.Dr,
+                method=self.scene.time.orientation_method,
+                closure=s.closure,
+            )
+        start, t0 = self.nodes.copy(), self.t
+        if self.scene.time.position_update == "midpoint":
+            self._move(start, 0.5 * dt, self.solution.velocity)
+            self.t = t0 + 0.5 * dt
+            self.solve()
+        self._move(start, dt, self.solution.velocity)
+        self.t = t0 + dt
+        self.solve()
+
+    def snapshot(self) -> Snapshot:
+        n = len(self.nodes)
+        v = self.solution.velocity
+        eig = np.linalg.eigvalsh(self.a)
+        record = {
+            "h_axis": float(self.nodes[self.on_axis, 1].max()),
+            "volume": float(self.domain.volume),
+            "max_speed": float(np.linalg.norm(v, axis=1).max()),
+            "min_eig_a": float(eig.min()),
+            "max_eig_a": float(eig.max()),
+            "n_nodes": n,
+            "n_triangles": int(len(self.domain.triangles)),
+            **self.timings,
+        }
+        point_data = {
+            "velocity": np.column_stack([v[:, 0], np.zeros(n), v[:, 1]]),
+            "pressure": self.solution.pressure_nodes,
+            "orientation": self.a.reshape(n, 9),
+            "orientation_eigenvalues": eig,
+            "boundary": self.domain.node_flags.astype(np.int32),
+        }
+        return Snapshot(self.nodes.copy(), self.domain.triangles, point_data, record)
+
+    # -- pieces ------------------------------------------------------------------------------
+    def velocity_gradient(self) -> NDArray:
+        """Nodal L (n, 3, 3) from the SCNI-smoothed gradients of the current velocity."""
+        rule, v = self.nodal_rule, self.solution.velocity
+        # hoop term: the smoothed (v_r / r)~ of SCNI, finite on the axis, passed as v_r with r = 1
+        return kinematics.velocity_gradient(
+            np.ones(len(v)),
+            rule.hoop @ v[:, 0],
+            rule.grad_r @ v[:, 0],
+            rule.grad_z @ v[:, 0],
+            rule.grad_r @ v[:, 1],
+            rule.grad_z @ v[:, 1],
+        )
+
+    def _integration_rule(self) -> IntegrationRule:
+        opts = self.scene.nem
+        if opts.integration == "scni":
+            return scni_rule(self.domain, self.shape)
+        return gauss_rule(self.domain, self.shape, opts.gauss_order)
+
+    def _solve_stokes(self) -> StokesSolution:
+        s, rule = self.scene, self.rule
+        n = len(self.nodes)
+        a_points = None
+        if s.suspension.Np > 0.0:
+            a_flat = self.a.reshape(n, 9)
+            a_points = (a_flat if rule.nodal else rule.values @ a_flat).reshape(-1, 3, 3)
+        rho_w2 = s.fluid.density * s.fluid.omega**2
+        force = (rho_w2 * rule.points[:, 0], np.zeros(len(rule.points)))
+        dofs = [np.flatnonzero(self.on_plate), n + np.flatnonzero(self.on_plate)]
+        dofs.append(np.flatnonzero(self.on_axis & ~self.on_plate))
+        values = [np.zeros(len(d)) for d in dofs]
+        load = None
+        h = self._exact_film_thickness()
+        lateral = self.on_lateral & ~self.on_plate
+        if s.geometry.lateral == "exact_velocity":
+            idx = np.flatnonzero(lateral)
+            vr, vz = exact.film_velocity(*self.nodes[idx].T, h, **self._fluid())
+            dofs += [idx, n + idx]
+            values += [vr, vz]
+        elif s.geometry.lateral == "exact_traction":
+            edges = self.domain.boundary_edges
+            on_side = self.on_lateral[edges].all(axis=1)
+            load = traction_vector(
+                self.nodes,
+                edges[on_side],
+                lambda r, z, nrm: exact.film_traction(r, z, nrm, h, **self._fluid()),
+            )
+        return solve_stokes(
+            self.domain,
+            rule,
+            self.shape,
+            eta=s.fluid.viscosity,
+            body_force=force,
+            fixed=(np.concatenate(dofs), np.concatenate(values)),
+            pressure=s.nem.pressure,
+            Np=s.suspension.Np,
+            a_points=a_points,
+            closure=s.suspension.closure,
+            load=load,
+        )
+
+    def _fluid(self) -> dict:
+        f = self.scene.fluid
+        return {"density": f.density, "omega": f.omega, "viscosity": f.viscosity}
+
+    def _exact_film_thickness(self) -> float:
+        return float(exact.film_thickness(self.t, self.scene.geometry.height, **self._fluid()))
+
+    def _move(self, start: NDArray, dt: float, velocity: NDArray) -> None:
+        """x ← start + dt v; nodes reaching the plate are put on it and stick."""
+        moved = start + dt * velocity
+        landed = moved[:, 1] <= 0.0
+        moved[landed, 1] = 0.0
+        self.on_plate = self.on_plate | landed
+        moved[self.on_axis, 0] = 0.0  # v_r = 0 on the axis is exact; remove round-off drift
+        if not np.all(np.isfinite(moved)):
+            raise BlowUp("non-finite node position")
+        self.nodes = moved

@@ -1,0 +1,145 @@
+"""One axisymmetric mixed Stokes solve on a node cloud: assemble, impose, factorise, solve.
+
+    [ K   −Gᵀ ] [v]   [f]
+    [ −G   0  ] [p] = [0]
+
+K from ``assembly.viscous_matrix``, G from ``pressure.divergence_matrix``. Dirichlet values are
+eliminated; the remaining symmetric indefinite system is factorised by SuperLU (COLAMD ordering).
+Pressure cells whose divergence row vanishes after elimination (every velocity around them is
+prescribed) carry no information: they are dropped, set to zero and counted in ``info``.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from numpy.typing import NDArray
+
+from nem.errors import BlowUp
+from nem.solver.assembly import body_force_vector, viscous_matrix
+from nem.solver.integration import IntegrationRule, ShapeFunction
+from nem.solver.pressure import divergence_matrix
+from nem.solver.quadrature import segment_rule, triangle_areas
+
+
+@dataclass(frozen=True)
+class StokesSolution:
+    velocity: NDArray  # (n, 2) nodal (v_r, v_z)
+    pressure: NDArray  # (n_p,) in the pressure space
+    pressure_nodes: NDArray  # (n,) averaged to the nodes
+    info: dict = field(default_factory=dict)
+
+
+def traction_vector(nodes: NDArray, edges: NDArray, traction) -> NDArray:
+    """Load ∮ t·w r dΓ (2n,) on boundary ``edges`` (b, 2), domain on the left of each edge.
+
+    ``traction(r, z, normal) -> (t_r, t_z)``. The α-NEM shape functions are linear along boundary
+    edges (they depend only on the edge's two nodes), so the edge hat functions are exact here.
+    """
+    n = len(nodes)
+    out = np.zeros(2 * n)
+    if len(edges) == 0:
+        return out
+    xi, wxi = segment_rule(3)
+    p0, p1 = nodes[edges[:, 0]], nodes[edges[:, 1]]
+    d = p1 - p0
+    length = np.linalg.norm(d, axis=1)
+    normal = np.stack([d[:, 1], -d[:, 0]], axis=1) / length[:, None]
+    pts = p0[:, None] + xi[None, :, None] * d[:, None]  # (b, g, 2)
+    tr, tz = traction(pts[..., 0], pts[..., 1], normal[:, None, :])
+    w = wxi[None, :] * length[:, None] * pts[..., 0]
+    for comp, t in ((0, tr), (1, tz)):
+        np.add.at(out, comp * n + edges[:, 0], np.sum(w * t * (1 - xi), axis=1))
+        np.add.at(out, comp * n + edges[:, 1], np.sum(w * t * xi, axis=1))
+    return out
+
+
+def solve_stokes(
+    domain,
+    rule: IntegrationRule,
+    shape: ShapeFunction,
+    *,
+    eta: float,
+    body_force: tuple[NDArray, NDArray],
+    fixed: tuple[NDArray, NDArray],
+    pressure: str = "node",
+    Np: float = 0.0,
+    a_points: NDArray | None = None,
+    closure: str = "quadratic",
+    load: NDArray | None = None,
+    pressure_mean_zero: bool = False,
+) -> StokesSolution:
+    """Solve for nodal velocity and pressure.
+
+    Parameters
+    ----------
+    body_force : (f_r, f_z), each (Q,), sampled at ``rule.points``.
+    fixed : (dofs, values), prescribed entries of [v_r (n), v_z (n)].
+    load : extra right-hand side (2n,), e.g. from ``traction_vector``.
+    pressure_mean_zero : add a multiplier fixing ∫ p r dΩ = 0 (all-Dirichlet problems).
+    """
+    n = len(domain.nodes)
+    tic = time.perf_counter()
+    k = viscous_matrix(rule, eta=eta, Np=Np, a=a_points, closure=closure)
+    f = body_force_vector(rule, *body_force)
+    if load is not None:
+        f = f + load
+    g, to_nodes = divergence_matrix(pressure, rule, domain, shape)
+    t_assemble = time.perf_counter() - tic
+
+    dofs, values = fixed
+    is_free = np.ones(2 * n, dtype=bool)
+    is_free[dofs] = False
+    prescribed = np.zeros(2 * n)
+    prescribed[dofs] = values
+    free = np.flatnonzero(is_free)
+    k_ff = k[free][:, free]
+    g_f = g[:, free]
+    rhs_v = f[free] - k[free] @ prescribed
+    rhs_p = g @ prescribed
+    keep = np.flatnonzero(np.asarray(abs(g_f).sum(axis=1)).ravel() > 0.0)
+    g_f, rhs_p = g_f[keep], rhs_p[keep]
+    blocks = [[k_ff, -g_f.T], [-g_f, None]]
+    rhs = [rhs_v, rhs_p]
+    if pressure_mean_zero:
+        mass = to_nodes_weights(rule, g.shape[0], pressure, domain)[keep]
+        blocks = [[k_ff, -g_f.T, None], [-g_f, None, mass[:, None]], [None, mass[None, :], None]]
+        rhs.append(np.zeros(1))
+    system = sp.bmat(blocks, format="csc")
+    tic = time.perf_counter()
+    try:
+        x = spla.splu(system, permc_spec="COLAMD").solve(np.concatenate(rhs))
+    except RuntimeError as exc:  # SuperLU: "Factor is exactly singular"
+        raise BlowUp(f"Stokes system is singular ({exc}); pressure = {pressure!r}") from exc
+    t_solve = time.perf_counter() - tic
+    if not np.all(np.isfinite(x)):
+        raise BlowUp("Stokes solve returned non-finite values")
+    v = prescribed.copy()
+    v[free] = x[: len(free)]
+    p = np.zeros(g.shape[0])
+    p[keep] = x[len(free) : len(free) + len(keep)]
+    info = {
+        "n_velocity_dofs": int(len(free)),
+        "n_pressure_dofs": int(len(keep)),
+        "dropped_pressures": int(g.shape[0] - len(keep)),
+        "assembly_s": t_assemble,
+        "solve_s": t_solve,
+    }
+    return StokesSolution(np.stack([v[:n], v[n:]], axis=1), p, to_nodes @ p, info)
+
+
+def to_nodes_weights(rule: IntegrationRule, n_p: int, pressure: str, domain) -> NDArray:
+    """∫ ψ_c r dΩ for each pressure function (the multiplier row for a zero-mean pressure)."""
+    if pressure == "node" and rule.nodal:
+        return rule.weights.copy()
+    tri = domain.triangles
+    area = np.abs(triangle_areas(domain.nodes, tri))
+    r_c = domain.nodes[tri][:, :, 0].mean(axis=1)
+    if pressure == "triangle":
+        return area * r_c
+    per_node = np.bincount(tri.ravel(), np.repeat(area * r_c / 3.0, 3), minlength=n_p)
+    return per_node
