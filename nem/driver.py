@@ -90,6 +90,9 @@ def run(
             bar.update(step, step * dt, record.get("volume", float("nan")), record["wall_s"])
     except BlowUp as exc:
         status, reason = "failed", f"step {step}: {exc.reason}"
+    except BaseException as exc:  # a crash is recorded as failed, then propagates
+        status, reason = "failed", f"step {step}: {type(exc).__name__}: {exc}"
+        raise
     finally:
         bar.close()
         if writer is not None:

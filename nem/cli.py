@@ -1,0 +1,119 @@
+"""Command line: ``nem check SCENE`` and ``nem run SCENE``.
+
+Exit codes: 0 success, 2 bad input or an OS error (scene, options, unwritable output; a message,
+no traceback),
+3 the run blew up (the reason is printed; the steps written so far are kept).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from nem.errors import BlowUp, InputError
+from nem.layout import initial_nodes, spacing
+from nem.scene import Scene, load_scene
+
+SOLVERS = ("nem", "fem-p1p0", "fem-p1p0-stab", "fem-p2p1")
+EXIT_OK, EXIT_INPUT, EXIT_BLOWUP = 0, 2, 3
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return json.dumps(value)
+    return repr(value)
+
+
+def _derived(scene: Scene) -> dict[str, list[str]]:
+    """Comment lines with quantities computed from the scene, per section."""
+    fluid, geometry = scene.fluid, scene.geometry
+    nodes = initial_nodes(geometry)
+    return {
+        "fluid": [
+            f"omega = {fluid.omega_rpm:.6g} rpm",
+            f"K = rho omega^2 / (3 eta) = {fluid.ebp_constant:.6g} 1/(m^2 s)",
+        ],
+        "geometry": [
+            f"initial nodes = {len(nodes)}, spacing = {spacing(geometry):.4g} m",
+            f"area = {geometry.area():.6g} m^2, volume = {geometry.volume():.6g} m^3",
+        ],
+        "time": [f"t_end = {scene.time.t_end:.6g} s"],
+    }
+
+
+def format_scene(scene: Scene) -> str:
+    """The resolved scene as TOML (parseable back), derived quantities as comments."""
+    data = scene.to_dict()
+    derived = _derived(scene)
+    lines = [f"{key} = {_toml_value(data.pop(key))}" for key in ("name", "description")]
+    for section, table in data.items():
+        lines += ["", f"[{section}]"]
+        for key, value in table.items():
+            lines.append(f"# {key}: not used" if value is None else f"{key} = {_toml_value(value)}")
+        lines += [f"# {text}" for text in derived.get(section, [])]
+    return "\n".join(lines) + "\n"
+
+
+def _check(args: argparse.Namespace) -> int:
+    scene = load_scene(args.scene)
+    text = json.dumps(scene.to_dict(), indent=2) + "\n" if args.json else format_scene(scene)
+    sys.stdout.write(text)
+    return EXIT_OK
+
+
+def _run(args: argparse.Namespace) -> int:
+    scene = load_scene(args.scene)
+    from nem.driver import run  # the solvers are imported only when a run is asked for
+    from nem.solvers import make_stepper
+
+    out_dir = Path(args.out) if args.out else Path("out") / f"{scene.name}-{args.solver}"
+    stepper = make_stepper(scene, args.solver)
+    try:
+        result = run(scene, stepper, out_dir, progress=not args.no_progress)
+    except BlowUp as error:
+        print(
+            f"nem run: the run blew up: {error.reason} (steps so far in {out_dir})", file=sys.stderr
+        )
+        return EXIT_BLOWUP
+    if getattr(result, "status", "ok") != "ok":
+        reason = getattr(result, "reason", None)
+        print(f"nem run: the run blew up: {reason} (steps so far in {out_dir})", file=sys.stderr)
+        return EXIT_BLOWUP
+    print(f"nem run: {scene.name} with {args.solver} written to {out_dir}")
+    return EXIT_OK
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``nem`` argument parser."""
+    parser = argparse.ArgumentParser(prog="nem", description=__doc__.splitlines()[0])
+    commands = parser.add_subparsers(dest="command", required=True)
+    check = commands.add_parser("check", help="validate a scene and print it resolved")
+    check.add_argument("scene", help="scene file (TOML)")
+    check.add_argument("--json", action="store_true", help="print JSON instead of TOML")
+    check.set_defaults(handler=_check)
+    run = commands.add_parser("run", help="run a scene")
+    run.add_argument("scene", help="scene file (TOML)")
+    run.add_argument("--out", help="output directory (default out/<scene>-<solver>)")
+    run.add_argument("--solver", default="nem", choices=SOLVERS, help="default: nem")
+    run.add_argument("--no-progress", action="store_true", help="no progress line on stderr")
+    run.set_defaults(handler=_run)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``nem`` command; returns the exit code."""
+    args = build_parser().parse_args(argv)
+    try:
+        return args.handler(args)
+    except InputError as error:
+        print(f"nem {args.command}: {error}", file=sys.stderr)
+        return EXIT_INPUT
+    except OSError as error:
+        print(f"nem {args.command}: {error}", file=sys.stderr)
+        return EXIT_INPUT

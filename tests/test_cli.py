@@ -1,0 +1,164 @@
+"""The ``nem`` command: check prints the resolved scene, run maps outcomes to exit codes."""
+
+import io
+import subprocess
+import sys
+import tomllib
+import types
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+from nem.cli import format_scene, main
+from nem.errors import BlowUp, InputError
+from nem.progress import Progress
+from nem.scene import load_scene, parse_scene
+
+ROOT = Path(__file__).resolve().parents[1]
+PAPER = ROOT / "scenes" / "paper_drop.toml"
+
+
+def bad_scene(tmp_path: Path) -> Path:
+    path = tmp_path / "bad.toml"
+    path.write_text(PAPER.read_text().replace("viscosity = 10.0", "viscosity = -1.0"))
+    return path
+
+
+def test_check_prints_toml_that_parses_back_to_the_scene(capsys):
+    assert main(["check", str(PAPER)]) == 0
+    printed = tomllib.loads(capsys.readouterr().out)
+    assert parse_scene(printed) == load_scene(PAPER)
+
+
+def test_check_json(capsys):
+    assert main(["check", str(PAPER), "--json"]) == 0
+    assert '"omega": 209.4395102393195' in capsys.readouterr().out
+
+
+def test_format_scene_shows_rpm_and_node_count():
+    text = format_scene(load_scene(PAPER))
+    assert "# omega = 2000 rpm" in text and "# initial nodes = " in text
+
+
+def test_check_as_module_in_a_subprocess():
+    done = subprocess.run(
+        [sys.executable, "-m", "nem", "check", str(PAPER)], capture_output=True, text=True
+    )
+    assert done.returncode == 0, done.stderr
+    assert 'name = "paper_drop"' in done.stdout
+
+
+def test_check_bad_scene_exits_2_naming_the_field(tmp_path, capsys):
+    assert main(["check", str(bad_scene(tmp_path))]) == 2
+    err = capsys.readouterr().err
+    assert "fluid.viscosity = -1.0 is not allowed: must be > 0 [Pa s]" in err
+    assert "Traceback" not in err
+
+
+def test_check_missing_file_exits_2(tmp_path, capsys):
+    assert main(["check", str(tmp_path / "none.toml")]) == 2
+    assert "cannot read" in capsys.readouterr().err
+
+
+@dataclass
+class FakeResult:
+    status: str
+    reason: str | None
+
+
+@pytest.fixture
+def fake_solvers(monkeypatch):
+    """Stand-ins for nem.solvers / nem.driver: record calls, return what a test asks for."""
+    calls: dict = {"outcome": FakeResult("ok", None)}
+
+    def make_stepper(scene, name):
+        calls["stepper"] = (scene.name, name)
+        if name == "fem-p2p1":
+            raise InputError("solver 'fem-p2p1' is not built")
+        return object()
+
+    def run(scene, stepper, out_dir, *, progress=True):
+        calls["run"] = (Path(out_dir), progress)
+        if isinstance(calls["outcome"], Exception):
+            raise calls["outcome"]
+        return calls["outcome"]
+
+    monkeypatch.setitem(
+        sys.modules, "nem.solvers", types.SimpleNamespace(make_stepper=make_stepper)
+    )
+    monkeypatch.setitem(sys.modules, "nem.driver", types.SimpleNamespace(run=run))
+    return calls
+
+
+def test_run_ok_uses_default_out_dir(fake_solvers, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", str(PAPER), "--no-progress"]) == 0
+    assert fake_solvers["stepper"] == ("paper_drop", "nem")
+    assert fake_solvers["run"] == (Path("out/paper_drop-nem"), False)
+
+
+def test_run_passes_out_and_solver(fake_solvers, tmp_path):
+    out = tmp_path / "here"
+    assert main(["run", str(PAPER), "--out", str(out), "--solver", "fem-p1p0"]) == 0
+    assert fake_solvers["stepper"] == ("paper_drop", "fem-p1p0")
+    assert fake_solvers["run"] == (out, True)
+
+
+def test_run_failed_status_exits_3_with_reason(fake_solvers, tmp_path, capsys):
+    fake_solvers["outcome"] = FakeResult("failed", "step 7: empty alpha-shape")
+    assert main(["run", str(PAPER), "--out", str(tmp_path)]) == 3
+    assert "step 7: empty alpha-shape" in capsys.readouterr().err
+
+
+def test_run_blowup_exception_exits_3(fake_solvers, tmp_path, capsys):
+    fake_solvers["outcome"] = BlowUp("NaN in velocity")
+    assert main(["run", str(PAPER), "--out", str(tmp_path)]) == 3
+    assert "NaN in velocity" in capsys.readouterr().err
+
+
+def test_run_bad_scene_exits_2_before_any_work(fake_solvers, tmp_path, capsys):
+    assert main(["run", str(bad_scene(tmp_path))]) == 2
+    assert "fluid.viscosity" in capsys.readouterr().err
+    assert "stepper" not in fake_solvers and "run" not in fake_solvers
+
+
+def test_run_solver_input_error_exits_2(fake_solvers, tmp_path, capsys):
+    assert main(["run", str(PAPER), "--solver", "fem-p2p1", "--out", str(tmp_path)]) == 2
+    assert "fem-p2p1" in capsys.readouterr().err
+    assert "run" not in fake_solvers
+
+
+def test_unknown_solver_is_an_argparse_error(capsys):
+    with pytest.raises(SystemExit) as caught:
+        main(["run", str(PAPER), "--solver", "fdm"])
+    assert caught.value.code == 2
+    assert "fdm" in capsys.readouterr().err
+
+
+class FakeTerminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+def test_progress_line_on_a_terminal():
+    stream = FakeTerminal()
+    bar = Progress(30, enabled=True, stream=stream)
+    bar.update(0, 0.0, 1.0, 0.5)
+    bar.update(1, 0.01, 1.001, 0.2)
+    bar.update(2, 0.02, 1.002, 0.4)
+    bar.close()
+    text = stream.getvalue()
+    assert "step 2/30" in text and "+2.0e-03" in text
+    assert "0.3 s/step" in text and "ETA 8.4 s" in text
+    assert text.endswith("\n")
+
+
+@pytest.mark.parametrize(
+    ("stream", "enabled"), [(io.StringIO(), True), (FakeTerminal(), False)], ids=["pipe", "off"]
+)
+def test_progress_is_silent_when_not_a_terminal_or_disabled(stream, enabled):
+    bar = Progress(5, enabled=enabled, stream=stream)
+    bar.update(1, 0.1, 1.0, 0.1)
+    bar.close()
+    assert stream.getvalue() == ""
