@@ -1,0 +1,314 @@
+"""Orientation tensor evolution: the seed's eq. 6 and three ways to integrate it over a step.
+
+Folgar–Tucker form with constant rotary diffusion D_r (3-D, so the diffusion term is
+−6 D_r (a − I/3)) and a closure for the fourth-order tensor:
+
+    da/dt = Ω a − a Ω + k (D a + a D − 2 A:D) − 6 D_r (a − I/3),   k = (r_a² − 1)/(r_a² + 1),
+
+with D = sym L and Ω = skw L, L_ij = ∂v_i/∂x_j (see ``kinematics``). d/dt is the material
+derivative: the nodes carry a and move with the fluid.
+
+Integrators (``METHODS``), each for L held constant over the step:
+
+- ``"euler"``: a ← a + Δt da/dt, the seed's eq. 28. Can leave the physical set (eigenvalues
+  outside [0, 1]) when D_r = 0 and k < 1, even at small Δt.
+- ``"rk4"``: classical fourth-order Runge–Kutta on the same rate.
+- ``"exact"``: with the quadratic closure and constant D_r the equation is exactly
+  linearisable. Writing a = b / tr b,
+
+      db/dt = Λ b + b Λᵀ − 6 D_r b + 2 D_r tr(b) I,   Λ = Ω + k D,
+
+  is linear in b (tr(Ω b) = 0 because Ω is skew and b symmetric, which is what makes the
+  −2k (a:D) a term drop out). For constant L, b(t + Δt) = expm(Δt 𝓜) b(t) with 𝓜 the 6×6
+  matrix of this map on the symmetric components of b. The map keeps b symmetric and positive
+  semi-definite (Λ b + b Λᵀ generates the congruence b ↦ F b Fᵀ, F = expm(t Λ), and the D_r
+  terms add a positive multiple of I), so a stays symmetric, of unit trace and PSD for any Δt.
+  Only the quadratic closure linearises this way.
+
+References
+----------
+Cueto E., Ma A. W. K., Chinesta F., Mackley M. R. (2008). Int. J. Mater. Form. 1, 89–99,
+eqs. 6 and 28. https://doi.org/10.1007/s12289-008-0377-5
+Folgar F., Tucker C. L. (1984). Orientation behavior of fibers in concentrated suspensions.
+J. Reinf. Plast. Compos. 3, 98–119. https://doi.org/10.1177/073168448400300201
+Advani S. G., Tucker C. L. (1987). J. Rheol. 31, 751–784. https://doi.org/10.1122/1.549945
+Al-Mohy A. H., Higham N. J. (2011). Computing the action of the matrix exponential.
+SIAM J. Sci. Comput. 33, 488–511. https://doi.org/10.1137/100788860
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from nem.physics.closures import check_closure, contract
+from nem.physics.kinematics import spin, strain_rate
+
+__all__ = [
+    "METHODS",
+    "rate",
+    "step",
+    "k_from_aspect_ratio",
+    "linear_generator",
+    "expm_action",
+]
+
+METHODS: tuple[str, ...] = ("euler", "rk4", "exact")
+
+_EYE = np.eye(3)
+# Symmetric components of a 3×3 tensor, in the order rr, θθ, zz, rθ, rz, θz.
+_SYM_I = np.array([0, 1, 2, 0, 0, 1])
+_SYM_J = np.array([0, 1, 2, 1, 2, 2])
+
+
+def _generator_map() -> NDArray:
+    """Constant (9, 36) map from vec(Λ) to the 6×6 matrix of b ↦ Λ b + b Λᵀ on sym(b).
+
+    (Λ b + b Λᵀ)_ij = Λ_im b_mj + b_in Λ_jn. Row s of the 6×6 matrix is (i, j) = sym pair s;
+    column t is the symmetric component (m, n) = sym pair t, held by b at (m, n) and (n, m).
+    """
+    G = np.zeros((3, 3, 6, 6))
+    for s, (i, j) in enumerate(zip(_SYM_I, _SYM_J, strict=True)):
+        for t, (m, n) in enumerate(zip(_SYM_I, _SYM_J, strict=True)):
+            for p, q in {(m, n), (n, m)}:
+                # b_pq contributes Λ_ip δ_jq + δ_ip Λ_jq to (Λ b + b Λᵀ)_ij.
+                if j == q:
+                    G[i, p, s, t] += 1.0
+                if i == p:
+                    G[j, q, s, t] += 1.0
+    return G.reshape(9, 36)
+
+
+_GENERATOR_MAP = _generator_map()
+
+
+def _sym(a: NDArray) -> NDArray:
+    return 0.5 * (a + np.swapaxes(a, -1, -2))
+
+
+def rate(
+    a: ArrayLike, L: ArrayLike, *, k: float, Dr: float, closure: str = "quadratic"
+) -> NDArray[np.float64]:
+    """Material rate of the orientation tensor, the seed's eq. 6 (Folgar–Tucker).
+
+    da/dt = Ω a − a Ω + k (D a + a D − 2 A:D) − 6 D_r (a − I/3).
+
+    Parameters
+    ----------
+    a : array_like, shape (..., 3, 3)
+        Orientation tensor (symmetric, unit trace).
+    L : array_like, shape (..., 3, 3)
+        Velocity gradient L_ij = ∂v_i/∂x_j; leading axes broadcast against ``a``.
+    k : float
+        Shape factor (r_a² − 1)/(r_a² + 1); 1 for infinitely long fibres.
+    Dr : float
+        Rotary diffusion coefficient [1/s].
+    closure : {"quadratic", "linear", "hybrid"}
+        Closure of A:D, see ``nem.physics.closures``. The seed uses "quadratic".
+
+    Returns
+    -------
+    dadt : ndarray, shape (..., 3, 3)
+
+    Raises
+    ------
+    ValueError
+        Unknown ``closure``.
+
+    References
+    ----------
+    Cueto et al. (2008), eq. 6, https://doi.org/10.1007/s12289-008-0377-5;
+    Folgar & Tucker (1984), https://doi.org/10.1177/073168448400300201
+    """
+    check_closure(closure)
+    a = np.asarray(a, dtype=float)
+    L = np.asarray(L, dtype=float)
+    D = strain_rate(L)
+    W = spin(L)
+    AD = contract(a, D, closure)
+    return W @ a - a @ W + k * (D @ a + a @ D - 2.0 * AD) - 6.0 * Dr * (a - _EYE / 3.0)
+
+
+def linear_generator(L: ArrayLike, *, k: float, Dr: float) -> NDArray[np.float64]:
+    """6×6 matrix 𝓜 of db/dt = Λ b + b Λᵀ − 6 D_r b + 2 D_r tr(b) I on sym. components of b.
+
+    Parameters
+    ----------
+    L : array_like, shape (..., 3, 3)
+        Velocity gradient; Λ = Ω + k D.
+    k, Dr : float
+        As in ``rate``.
+
+    Returns
+    -------
+    M : ndarray, shape (..., 6, 6)
+        Acting on (b_rr, b_θθ, b_zz, b_rθ, b_rz, b_θz).
+
+    References
+    ----------
+    DESIGN.md §1 (linearisation of the quadratic-closure Folgar–Tucker equation).
+    """
+    L = np.asarray(L, dtype=float)
+    Lam = spin(L) + k * strain_rate(L)
+    M = (Lam.reshape(Lam.shape[:-2] + (9,)) @ _GENERATOR_MAP).reshape(Lam.shape[:-2] + (6, 6))
+    trace_row = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
+    return M - 6.0 * Dr * np.eye(6) + 2.0 * Dr * np.outer(trace_row, trace_row)
+
+
+def expm_action(A: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
+    """exp(A) v for a stack of small matrices and vectors, vectorised over the stack.
+
+    Truncated Taylor series on s substeps, exp(A) v = (T(A/s))^s v with s = ⌈‖A‖₁⌉, so every
+    substep has ‖A/s‖₁ <= 1 and the series terms fall at least like 1/q!: the sum stops when a
+    term is below machine epsilon relative to the sum (the same idea as Al-Mohy & Higham 2011,
+    with a fixed, conservative θ = 1). Only matrix–vector products: about ten per point for
+    Δt‖𝓜‖ ~ 0.1, against a 6×6 solve per point for a Padé expm (scipy.linalg.expm handles
+    stacks but matrix by matrix, about 30 µs each).
+
+    Parameters
+    ----------
+    A : array_like, shape (n, m, m)
+    v : array_like, shape (n, m)
+
+    Returns
+    -------
+    ndarray, shape (n, m)
+
+    References
+    ----------
+    Al-Mohy A. H., Higham N. J. (2011). Computing the action of the matrix exponential.
+    SIAM J. Sci. Comput. 33, 488–511. https://doi.org/10.1137/100788860
+    """
+    A = np.asarray(A, dtype=float)
+    x = np.array(v, dtype=float)
+    if A.shape[0] == 0:
+        return x
+    norms = np.abs(A).sum(axis=-2).max(axis=-1)  # ‖A‖₁ per matrix
+    if not np.all(np.isfinite(norms)):
+        raise ValueError("expm_action: non-finite entries in the matrices")
+    s = np.maximum(1, np.ceil(norms)).astype(int)
+    eps = np.finfo(float).eps
+    for j in range(int(s.max())):
+        sel = slice(None) if j == 0 else np.nonzero(s > j)[0]
+        B = A[sel] / s[sel, None, None]
+        acc = x[sel].copy()
+        term = acc.copy()
+        # ‖B‖₁ <= 1: the q-th term is at most ‖x‖/q!, so 30 terms bound the error by 1e-32.
+        for q in range(1, 31):
+            term = np.einsum("nst,nt->ns", B, term) / q
+            acc += term
+            if np.all(np.abs(term).sum(-1) <= eps * np.abs(acc).sum(-1)):
+                break
+        x[sel] = acc
+    return x
+
+
+def _step_exact(a: NDArray, L: NDArray, dt: float, k: float, Dr: float) -> NDArray:
+    lead = np.broadcast_shapes(a.shape[:-2], L.shape[:-2])
+    a = np.broadcast_to(a, lead + (3, 3)).reshape((-1, 3, 3))
+    L = np.broadcast_to(L, lead + (3, 3)).reshape((-1, 3, 3))
+    b6 = expm_action(dt * linear_generator(L, k=k, Dr=Dr), a[:, _SYM_I, _SYM_J])
+    b = np.empty_like(a)
+    b[:, _SYM_I, _SYM_J] = b6
+    b[:, _SYM_J, _SYM_I] = b6
+    trace = np.trace(b, axis1=-2, axis2=-1)
+    return (b / trace[:, None, None]).reshape(lead + (3, 3))
+
+
+def step(
+    a: ArrayLike,
+    L: ArrayLike,
+    dt: float,
+    *,
+    k: float,
+    Dr: float,
+    method: str = "exact",
+    closure: str = "quadratic",
+) -> NDArray[np.float64]:
+    """Advance the orientation tensor over one step with L held constant.
+
+    Parameters
+    ----------
+    a : array_like, shape (..., 3, 3)
+        Orientation tensor at time t (symmetric, unit trace).
+    L : array_like, shape (..., 3, 3)
+        Velocity gradient at time t (taken constant over the step).
+    dt : float
+        Step Δt [s].
+    k, Dr : float
+        As in ``rate``.
+    method : {"euler", "rk4", "exact"}
+        "euler" is the seed's eq. 28; "exact" is the linearised matrix exponential
+        (module docstring), exact for constant L, PSD-preserving for any Δt.
+    closure : {"quadratic", "linear", "hybrid"}
+        "exact" needs "quadratic".
+
+    Returns
+    -------
+    a_new : ndarray, shape (..., 3, 3)
+        Symmetrised orientation tensor at t + Δt.
+
+    Raises
+    ------
+    ValueError
+        Unknown ``method`` or ``closure``; ``method="exact"`` with a non-quadratic closure.
+
+    References
+    ----------
+    Cueto et al. (2008), eq. 28, https://doi.org/10.1007/s12289-008-0377-5;
+    Al-Mohy & Higham (2011), https://doi.org/10.1137/100788860
+    """
+    if method not in METHODS:
+        raise ValueError(f"unknown orientation method {method!r}; allowed: {', '.join(METHODS)}")
+    check_closure(closure)
+    a = np.asarray(a, dtype=float)
+    L = np.asarray(L, dtype=float)
+    if method == "exact":
+        if closure != "quadratic":
+            raise ValueError(
+                f"orientation method 'exact' needs the quadratic closure, got closure "
+                f"{closure!r}; use method 'rk4' or 'euler' with it"
+            )
+        return _sym(_step_exact(a, L, dt, k, Dr))
+
+    def f(x: NDArray) -> NDArray:
+        return rate(x, L, k=k, Dr=Dr, closure=closure)
+
+    if method == "euler":
+        return _sym(a + dt * f(a))
+    k1 = f(a)
+    k2 = f(a + 0.5 * dt * k1)
+    k3 = f(a + 0.5 * dt * k2)
+    k4 = f(a + dt * k3)
+    return _sym(a + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4))
+
+
+def k_from_aspect_ratio(ra: ArrayLike) -> float | NDArray[np.float64]:
+    """Jeffery shape factor k = (r_a² − 1)/(r_a² + 1) of a fibre of aspect ratio r_a.
+
+    Parameters
+    ----------
+    ra : float or array_like, shape (...)
+        Length over diameter, r_a >= 1 (``inf`` gives k = 1).
+
+    Returns
+    -------
+    k : float or ndarray, shape (...)
+        In [0, 1).
+
+    Raises
+    ------
+    ValueError
+        If any r_a is below 1 or NaN.
+
+    References
+    ----------
+    Cueto et al. (2008), text after eq. 6, https://doi.org/10.1007/s12289-008-0377-5;
+    Jeffery G. B. (1922). Proc. R. Soc. Lond. A 102, 161–179. https://doi.org/10.1098/rspa.1922.0078
+    """
+    arr = np.asarray(ra, dtype=float)
+    if np.any(np.isnan(arr)) or np.any(arr < 1.0):
+        raise ValueError(f"aspect ratio must be >= 1 (fibre length / diameter), got {ra!r}")
+    inv2 = 1.0 / arr**2  # written in 1/r_a² so that r_a = inf gives exactly 1
+    k = (1.0 - inv2) / (1.0 + inv2)
+    return float(k) if k.ndim == 0 else k
