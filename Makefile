@@ -12,6 +12,7 @@ QUICK  ?=
 install: $(STAMP)
 
 $(STAMP): pyproject.toml
+	sh viz/install_system_deps.sh
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --upgrade pip
 	$(PY) -m pip install -e '.[dev]'
@@ -36,5 +37,8 @@ format: $(STAMP)
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .ruff_cache
+
+out/paper_drop-nem/series.pvd: $(STAMP) scenes/paper_drop.toml
+	$(VENV)/bin/nem run scenes/paper_drop.toml --out out/paper_drop-nem --no-progress
 
 -include viz/figures.mk

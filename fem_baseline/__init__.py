@@ -1,0 +1,36 @@
+"""scikit-fem ALE baseline for axisymmetric spin coating (DESIGN §4).
+
+Plain function API (used by the verification suite):
+
+- ``mesh_rectangle(R, H, nr, nz, kind="structured" | "criss-cross") -> skfem.MeshTri`` and
+  ``mesh_profile(profile, R, nr, nz, kind)``: tagged meshes (plate / axis / free / lateral).
+- ``solve_stokes(mesh, pair, *, eta, Np=0, a=None, closure="quadratic", body_force=None,
+  dirichlet={"plate": "noslip"}, traction=None, penalty=0.1) -> StokesSolution``; pairs
+  ``"fem-p1p0"``, ``"fem-p1p0-stab"``, ``"fem-p2p1"``, ``"fem-mini"``. Dirichlet values are
+  ``"noslip"`` or ``g(r, z) -> (v_r, v_z)``; tractions ``t(r, z, n) -> (t_r, t_z)``; only
+  u_r = 0 on the axis. ``StokesSolution`` has ``status`` (``"ok"``/``"singular"``/…),
+  ``diagnostics``, ``velocity_at_vertices()``, ``pressure_at_vertices()``,
+  ``l2_velocity_error(exact)``, ``h1_velocity_error(exact)``, ``l2_pressure_error(exact)``.
+- ``exact.linear_patch(c, p0, eta)``, ``exact.flat_film(h, eta=, density=, omega=)``,
+  ``exact.flat_film_height(t, h0, ...)``: ``ExactSolution`` objects (velocity, gradient,
+  pressure, traction).
+- ``mesh_quality(p, t) -> MeshQuality(min_angle_deg, max_aspect, n_inverted)``.
+- ``FemStepper(scene, solver)`` (``fem_baseline.stepper``): the driver protocol.
+"""
+
+from fem_baseline import exact
+from fem_baseline.mesh import mesh_profile, mesh_rectangle
+from fem_baseline.pairs import PAIRS, get_pair
+from fem_baseline.quality import mesh_quality
+from fem_baseline.stokes import StokesSolution, solve_stokes
+
+__all__ = [
+    "exact",
+    "mesh_profile",
+    "mesh_rectangle",
+    "PAIRS",
+    "get_pair",
+    "mesh_quality",
+    "StokesSolution",
+    "solve_stokes",
+]

@@ -1,0 +1,99 @@
+"""Exact axisymmetric Stokes solutions used as manufactured solutions (DESIGN §2).
+
+Each is an ``ExactSolution``: velocity, velocity gradient and pressure as vectorised callables of
+(r, z), and the traction σ·n built from ``nem.physics.constitutive.stress`` (Newtonian, N_p = 0).
+
+References
+----------
+Emslie A. G., Bonner F. T., Peck L. G. (1958). Flow of a viscous liquid on a rotating disk.
+J. Appl. Phys. 29, 858–862. https://doi.org/10.1063/1.1723300
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from nem.physics import constitutive, kinematics
+
+__all__ = ["ExactSolution", "linear_patch", "flat_film", "flat_film_height"]
+
+Field2 = Callable[[NDArray, NDArray], tuple[NDArray, NDArray]]
+
+
+@dataclass(frozen=True)
+class ExactSolution:
+    """An exact solution (v_r, v_z, p)(r, z) of axisymmetric Stokes flow with viscosity ``eta``.
+
+    Attributes
+    ----------
+    velocity : callable
+        ``velocity(r, z) -> (v_r, v_z)``.
+    gradient : callable
+        ``gradient(r, z) -> (∂v_r/∂r, ∂v_r/∂z, ∂v_z/∂r, ∂v_z/∂z)``.
+    pressure : callable
+        ``pressure(r, z) -> p``.
+    eta : float
+        Viscosity [Pa s].
+    """
+
+    velocity: Field2
+    gradient: Callable[[NDArray, NDArray], tuple[NDArray, NDArray, NDArray, NDArray]]
+    pressure: Callable[[NDArray, NDArray], NDArray]
+    eta: float
+
+    def stress(self, r: NDArray, z: NDArray) -> NDArray[np.float64]:
+        """Cauchy stress σ = −p I + 2η D, shape (..., 3, 3), from ``nem.physics``."""
+        r, z = np.broadcast_arrays(np.asarray(r, float), np.asarray(z, float))
+        L = kinematics.velocity_gradient(r, self.velocity(r, z)[0], *self.gradient(r, z))
+        return constitutive.stress(L, self.pressure(r, z), None, eta=self.eta, Np=0.0)
+
+    def traction(self, r: NDArray, z: NDArray, n: NDArray) -> tuple[NDArray, NDArray]:
+        """σ·n on a boundary with outward normal ``n`` of shape (2, ...) in (r, z)."""
+        s = self.stress(r, z)
+        return (
+            s[..., 0, 0] * n[0] + s[..., 0, 2] * n[1],
+            s[..., 2, 0] * n[0] + s[..., 2, 2] * n[1],
+        )
+
+
+def linear_patch(c: float = 1.0, p0: float = 0.0, eta: float = 1.0) -> ExactSolution:
+    """v_r = c r, v_z = −2 c z, p = p0: exact with no body force (DESIGN §2, patch test)."""
+    return ExactSolution(
+        velocity=lambda r, z: (c * r, -2.0 * c * z),
+        gradient=lambda r, z: (
+            np.full_like(r, c),
+            np.zeros_like(r),
+            np.zeros_like(r),
+            np.full_like(r, -2.0 * c),
+        ),
+        pressure=lambda r, z: np.full_like(r, p0),
+        eta=eta,
+    )
+
+
+def flat_film(h: float, *, eta: float, density: float, omega: float) -> ExactSolution:
+    """Emslie–Bonner–Peck flow in a film of thickness ``h`` under the load ρω²r e_r.
+
+    v_r = (ρω²r/η)(h z − z²/2), v_z = −(ρω²/η)(h z² − z³/3), p = −ρω²(h² + 2 h z − z²).
+    """
+    k = density * omega**2
+    return ExactSolution(
+        velocity=lambda r, z: (k * r / eta * (h * z - z**2 / 2), -k / eta * (h * z**2 - z**3 / 3)),
+        gradient=lambda r, z: (
+            k / eta * (h * z - z**2 / 2),
+            k * r / eta * (h - z),
+            np.zeros_like(r),
+            -k / eta * (2 * h * z - z**2),
+        ),
+        pressure=lambda r, z: -k * (h**2 + 2 * h * z - z**2),
+        eta=eta,
+    )
+
+
+def flat_film_height(t: float, h0: float, *, eta: float, density: float, omega: float) -> float:
+    """EBP film height h(t) = h0 / sqrt(1 + 4ρω²h0² t / (3η))."""
+    return h0 / np.sqrt(1.0 + 4.0 * density * omega**2 * h0**2 * t / (3.0 * eta))

@@ -1,0 +1,109 @@
+"""Axisymmetric Stokes weak-form terms as scikit-fem forms (DESIGN §1, weight r, 2π dropped).
+
+    ∫ 2η [D(u):D(w) + N_p (a:D(u))(a:D(w))] r dΩ − ∫ p div(w) r dΩ = ∫ f·w r dΩ + ∫ t·w r dΓ,
+    ∫ q div(u) r dΩ = 0,
+
+with D(u) the (r, θ, z) strain rate including the hoop part u_r / r. The strain rate comes from
+``nem.physics.kinematics`` and the viscous integrand from ``nem.physics.constitutive``: these
+forms only move scikit-fem's leading component axes to the trailing (..., 3, 3) convention.
+``pressure_jump`` is the interior-penalty stabilisation of P1–P0 (Burman & Hansbo 2006).
+
+References
+----------
+Burman E., Hansbo P. (2006). Edge stabilization for the generalized Stokes problem: a continuous
+interior penalty method. Comput. Methods Appl. Mech. Engrg. 195, 2393–2410.
+https://doi.org/10.1016/j.cma.2005.05.009
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+from numpy.typing import NDArray
+from skfem import BilinearForm, LinearForm
+from skfem.element import DiscreteField
+
+from nem.physics import constitutive, kinematics
+
+__all__ = [
+    "strain_rate",
+    "viscous",
+    "divergence",
+    "body_force",
+    "traction",
+    "pressure_jump",
+]
+
+
+def strain_rate(u: DiscreteField, x: NDArray[np.float64]) -> NDArray[np.float64]:
+    """D(u) at the quadrature points, shape (nel, nqp, 3, 3), from scikit-fem's (2, …) fields.
+
+    ``u`` is (2, nel, nqp) and ``u.grad`` is (2, 2, nel, nqp) with ``grad[i][j] = ∂u_i/∂x_j``
+    in (r, z); ``nem.physics.kinematics`` puts the tensor on the trailing axes.
+    """
+    g = u.grad
+    L = kinematics.velocity_gradient(x[0], u[0], g[0][0], g[0][1], g[1][0], g[1][1])
+    return kinematics.strain_rate(L)
+
+
+def viscous(eta: float, Np: float, closure: str = "quadratic") -> BilinearForm:
+    """Viscous term ∫ viscous_term(D(u), D(w), a) r dΩ (DESIGN §1; Cueto et al. 2008, eq. 19).
+
+    The orientation is passed to ``asm`` as ``a`` of shape (nel, nqp, 3, 3); it is not read when
+    ``Np == 0``.
+    """
+
+    @BilinearForm
+    def viscous(u, v, w):
+        a = np.asarray(w["a"]) if Np else None
+        term = constitutive.viscous_term(
+            strain_rate(u, w.x), strain_rate(v, w.x), a, eta=eta, Np=Np, closure=closure
+        )
+        return term * w.x[0]
+
+    return viscous
+
+
+@BilinearForm
+def divergence(u, q, w):
+    """∫ q div(u) r dΩ, div u = tr D(u) = ∂u_r/∂r + u_r/r + ∂u_z/∂z (trial u, test q)."""
+    return q * np.trace(strain_rate(u, w.x), axis1=-2, axis2=-1) * w.x[0]
+
+
+def body_force(f: Callable[[NDArray, NDArray], tuple[NDArray, NDArray]]) -> LinearForm:
+    """∫ f·w r dΩ for a body force ``f(r, z) -> (f_r, f_z)`` [N/m³]."""
+
+    @LinearForm
+    def body_force(v, w):
+        fr, fz = f(w.x[0], w.x[1])
+        return (fr * v[0] + fz * v[1]) * w.x[0]
+
+    return body_force
+
+
+def traction(t: Callable[[NDArray, NDArray, NDArray], tuple[NDArray, NDArray]]) -> LinearForm:
+    """∫ t·w r dΓ on a facet basis for a traction ``t(r, z, n) -> (t_r, t_z)`` [Pa], n outward."""
+
+    @LinearForm
+    def traction(v, w):
+        tr, tz = t(w.x[0], w.x[1], w.n)
+        return (tr * v[0] + tz * v[1]) * w.x[0]
+
+    return traction
+
+
+def pressure_jump(delta: float, eta: float) -> BilinearForm:
+    """(δ/η) Σ_F h_F ∫_F [p][q] r dΓ over interior facets (Burman & Hansbo 2006, P1–P0 case).
+
+    Assemble with ``asm(form, [fb0, fb1], [fb0, fb1])`` on the two sides of the interior facets;
+    the h_F/η scaling makes the term consistent in units with the divergence block.
+    """
+
+    @BilinearForm
+    def pressure_jump(p, q, w):
+        # asm over both sides: w.idx = (side of p, side of q); [p] = p⁰ − p¹.
+        sign = (-1.0) ** (w.idx[0] + w.idx[1])
+        return delta / eta * w.h * sign * p * q * w.x[0]
+
+    return pressure_jump

@@ -1,0 +1,137 @@
+"""Triangulations of the initial fluid domain {0 ≤ r ≤ R, 0 ≤ z ≤ h0(r)} with boundary tags.
+
+A tensor grid on the unit square (ξ, ζ) is cut into triangles, either "structured" (one diagonal
+per quad) or "criss-cross" (both diagonals, one extra node at each quad centre), and mapped by
+r = R ξ, z = ζ h0(R ξ), so that the top follows the initial profile. Boundary facets are tagged
+on the unit square (the tags are facet indices and survive the mapping):
+
+- ``plate``   z = 0 (no slip),
+- ``axis``    r = 0 (only v_r fixed),
+- ``free``    the top z = h0(r) (traction free, moves with the fluid),
+- ``lateral`` r = R (free, or exact traction/velocity for a finite piece of film).
+
+Triangles are oriented counter-clockwise, so a negative signed area means an inverted element.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import replace
+
+import numpy as np
+from numpy.typing import NDArray
+from skfem import MeshTri
+
+__all__ = ["MESH_KINDS", "BOUNDARIES", "mesh_unit_square", "mesh_rectangle", "mesh_profile"]
+
+MESH_KINDS: tuple[str, ...] = ("structured", "criss-cross")
+BOUNDARIES: tuple[str, ...] = ("plate", "axis", "free", "lateral")
+
+# Facet midpoints of the unit square lie exactly on 0 or 1 up to round-off of (i/n + j/n)/2.
+_EDGE_TOL = 1e-12
+
+
+def _triangles(nr: int, nz: int, kind: str) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """Points (2, n) and counter-clockwise triangles (3, m) of the unit square, nr × nz quads."""
+    if kind not in MESH_KINDS:
+        raise ValueError(f"unknown mesh kind {kind!r}; allowed: {', '.join(MESH_KINDS)}")
+    if nr < 1 or nz < 1:
+        raise ValueError(f"need nr >= 1 and nz >= 1 quads, got nr={nr}, nz={nz}")
+    xi, zeta = np.meshgrid(np.linspace(0, 1, nr + 1), np.linspace(0, 1, nz + 1), indexing="ij")
+    p = np.vstack([xi.ravel(), zeta.ravel()])
+    idx = np.arange((nr + 1) * (nz + 1)).reshape(nr + 1, nz + 1)
+    sw, se = idx[:-1, :-1].ravel(), idx[1:, :-1].ravel()
+    nw, ne = idx[:-1, 1:].ravel(), idx[1:, 1:].ravel()
+    if kind == "structured":
+        t = np.hstack([np.vstack([sw, se, ne]), np.vstack([sw, ne, nw])])
+        return p, t
+    centre = p.shape[1] + np.arange(nr * nz)
+    mid = 0.25 * (p[:, sw] + p[:, se] + p[:, nw] + p[:, ne])
+    t = np.hstack(
+        [
+            np.vstack([sw, se, centre]),
+            np.vstack([se, ne, centre]),
+            np.vstack([ne, nw, centre]),
+            np.vstack([nw, sw, centre]),
+        ]
+    )
+    return np.hstack([p, mid]), t
+
+
+def mesh_unit_square(nr: int, nz: int, kind: str = "structured") -> MeshTri:
+    """Tagged triangulation of the unit square (ξ, ζ) ∈ [0, 1]².
+
+    Parameters
+    ----------
+    nr, nz : int
+        Quads along ξ (radial) and ζ (vertical).
+    kind : {"structured", "criss-cross"}
+        One diagonal per quad, or both (adds the quad centres as vertices).
+
+    Returns
+    -------
+    skfem.MeshTri
+        With boundaries ``plate`` (ζ = 0), ``axis`` (ξ = 0), ``free`` (ζ = 1), ``lateral`` (ξ = 1).
+    """
+    p, t = _triangles(nr, nz, kind)
+    mesh = MeshTri(p, t, sort_t=False)  # keep counter-clockwise order (inversion checks)
+    return mesh.with_boundaries(
+        {
+            "plate": lambda x: np.abs(x[1]) < _EDGE_TOL,
+            "axis": lambda x: np.abs(x[0]) < _EDGE_TOL,
+            "free": lambda x: np.abs(x[1] - 1) < _EDGE_TOL,
+            "lateral": lambda x: np.abs(x[0] - 1) < _EDGE_TOL,
+        }
+    )
+
+
+def mesh_profile(
+    profile: Callable[[NDArray[np.float64]], NDArray[np.float64]],
+    R: float,
+    nr: int,
+    nz: int,
+    kind: str = "structured",
+) -> MeshTri:
+    """Mesh of {0 ≤ r ≤ R, 0 ≤ z ≤ h0(r)}: the unit square mapped by (R ξ, ζ h0(R ξ)).
+
+    Parameters
+    ----------
+    profile : callable
+        Vectorised initial height h0(r) > 0 on [0, R] [m].
+    R : float
+        Outer radius of the domain [m].
+    nr, nz : int
+        Quads along r and z.
+    kind : {"structured", "criss-cross"}
+        Triangulation of each quad.
+
+    Returns
+    -------
+    skfem.MeshTri
+        Tagged plate / axis / free / lateral (see module docstring).
+    """
+    unit = mesh_unit_square(nr, nz, kind)
+    r = R * unit.p[0]
+    h0 = np.asarray(profile(r), dtype=float)
+    if np.any(~np.isfinite(h0)) or np.any(h0 <= 0):
+        raise ValueError(f"profile h0(r) must be finite and > 0 on [0, R]; min {h0.min():g}")
+    return replace(unit, doflocs=np.vstack([r, unit.p[1] * h0]))
+
+
+def mesh_rectangle(R: float, H: float, nr: int, nz: int, kind: str = "structured") -> MeshTri:
+    """Tagged mesh of the rectangle [0, R] × [0, H] (manufactured and patch tests).
+
+    Parameters
+    ----------
+    R, H : float
+        Radius and height [m].
+    nr, nz : int
+        Quads along r and z.
+    kind : {"structured", "criss-cross"}
+        Triangulation of each quad.
+
+    Returns
+    -------
+    skfem.MeshTri
+    """
+    return mesh_profile(lambda r: np.full_like(r, H), R, nr, nz, kind)

@@ -1,0 +1,204 @@
+"""``FemStepper``: the scikit-fem ALE baseline behind the driver protocol (``nem.driver``).
+
+Per step (DESIGN §4): velocity gradient L at the vertices from the current solution; mesh moved
+with the material on its boundary and smoothed inside (``fem_baseline.ale``); orientation carried
+with v − v_mesh and updated by ``nem.physics.orientation.step``; Basis rebuilt and the Stokes
+problem re-solved on the moved mesh. No remeshing: an inverted element or a non-finite solution
+stops the run (``nem.errors.BlowUp``), and the mesh quality is recorded every step.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+from skfem import MeshTri
+
+from fem_baseline import ale, exact
+from fem_baseline.mesh import mesh_profile
+from fem_baseline.pairs import get_pair
+from fem_baseline.quality import mesh_quality, signed_areas
+from fem_baseline.stokes import StokesSolution, solve_stokes
+from nem.errors import BlowUp
+from nem.io import Snapshot
+from nem.physics import kinematics, orientation
+from nem.scene import Scene
+
+__all__ = ["BOUNDARY_FLAGS", "FemStepper", "grid_for_nodes"]
+
+# Bitmask written as point_data["boundary"].
+BOUNDARY_FLAGS: dict[str, int] = {"plate": 1, "axis": 2, "free": 4, "lateral": 8}
+
+
+def grid_for_nodes(nodes: int, R: float, mean_height: float, kind: str) -> tuple[int, int]:
+    """Quads (nr, nz) giving about ``nodes`` vertices with near-square cells on average."""
+    cells = nodes / 2 if kind == "criss-cross" else nodes  # criss-cross adds a centre per quad
+    nz = max(2, round(np.sqrt(cells * mean_height / R)))
+    return max(2, round(cells / nz)), nz
+
+
+class FemStepper:
+    """ALE finite-element stepper for a scene (``fem-p1p0``, ``fem-p1p0-stab``, ``fem-p2p1``, …).
+
+    Parameters
+    ----------
+    scene : nem.scene.Scene
+        The validated scene.
+    solver : str
+        Element pair name (``fem_baseline.pairs.PAIRS``).
+    mesh : skfem.MeshTri, optional
+        Initial mesh; default from the scene (``fem.mesh`` kind, ``geometry.nodes`` vertices).
+    """
+
+    def __init__(self, scene: Scene, solver: str = "fem-p2p1", mesh: MeshTri | None = None):
+        self.scene = scene
+        self.pair = get_pair(solver)
+        self.name = solver
+        g = scene.geometry
+        if mesh is None:
+            nr, nz = grid_for_nodes(g.nodes, g.radius, g.area() / g.radius, scene.fem.mesh)
+            mesh = mesh_profile(g.profile, g.radius, nr, nz, scene.fem.mesh)
+        self.mesh = mesh
+        self.step_count = 0
+        s = scene.suspension
+        self.evolve_a = s.Np > 0 or scene.output.orientation
+        self.a = np.broadcast_to(np.eye(3) / 3, (mesh.nvertices, 3, 3)).copy()
+        self.solution: StokesSolution | None = None
+
+    # -- driver protocol -------------------------------------------------------------------
+    def header(self) -> dict:
+        """Solver name, physical parameters and the resolved scene (for ``summary.json``)."""
+        f, s = self.scene.fluid, self.scene.suspension
+        return {
+            "solver": self.name,
+            "parameters": {
+                "viscosity": f.viscosity,
+                "density": f.density,
+                "omega": f.omega,
+                "Np": s.Np,
+                "Dr": s.Dr,
+                "k": s.k,
+            },
+            "fem": {
+                "pair": self.pair.name,
+                "mesh": self.scene.fem.mesh,
+                "smoothing": self.scene.fem.smoothing,
+                "penalty": self.scene.fem.penalty,
+                "n_vertices": int(self.mesh.nvertices),
+                "n_triangles": int(self.mesh.nelements),
+            },
+            "scene": self.scene.to_dict(),
+        }
+
+    def solve(self) -> None:
+        """Solve the Stokes problem on the current mesh; raise ``BlowUp`` if it is not finite."""
+        self.solution = self._solve(self.mesh, self.a)
+
+    def advance(self, dt: float) -> None:
+        """One ALE step of length ``dt`` [s] (orientation, mesh motion, rebuild, re-solve)."""
+        self.step_count += 1
+        sol = self.solution
+        if self.scene.time.position_update == "midpoint":
+            half, _ = self._moved(self.mesh, sol.velocity_at_vertices(), 0.5 * dt)
+            sol = self._solve(half, self.a)
+        new, w = self._moved(self.mesh, sol.velocity_at_vertices(), dt)
+        if self.evolve_a:
+            self.a = self._transport(new, w, sol, dt)
+        self.mesh = new
+        self.solve()
+
+    def snapshot(self) -> Snapshot:
+        """Vertices, triangles, fields and the step record (DESIGN §3 output, plus quality)."""
+        sol, mesh = self.solution, self.mesh
+        v = sol.velocity_at_vertices()
+        n = mesh.nvertices
+        eig = np.linalg.eigvalsh(self.a)
+        flags = np.zeros(n, dtype=np.int32)
+        for name, bit in BOUNDARY_FLAGS.items():
+            flags[ale.boundary_vertices(mesh, name)] |= bit
+        axis = ale.boundary_vertices(mesh, "axis")
+        area = signed_areas(mesh.p, mesh.t)
+        r_mid = mesh.p[0, mesh.t].mean(axis=0)
+        record = {
+            "h_axis": float(mesh.p[1, axis].max()) if axis.size else float("nan"),
+            # 2π ∫ r dA is exact per triangle with r at the centroid.
+            "volume": float(2 * np.pi * np.sum(area * r_mid)),
+            "max_speed": float(np.max(np.linalg.norm(v, axis=1))),
+            "min_eig_a": float(eig.min()),
+            "max_eig_a": float(eig.max()),
+            "n_nodes": int(n),
+            **mesh_quality(mesh.p, mesh.t).as_record(),
+            "solve_status": sol.status,
+            "pressure_null_space": sol.diagnostics["pressure_null_space"],
+        }
+        return Snapshot(
+            points=mesh.p.T,
+            triangles=mesh.t.T,
+            point_data={
+                "velocity": np.column_stack([v[:, 0], np.zeros(n), v[:, 1]]),
+                "pressure": sol.pressure_at_vertices(),
+                "orientation": self.a.reshape(n, 9),
+                "orientation_eigenvalues": eig,
+                "boundary": flags,
+            },
+            record=record,
+        )
+
+    # -- internals -------------------------------------------------------------------------
+    def _moved(self, mesh: MeshTri, v: NDArray, dt: float) -> tuple[MeshTri, NDArray]:
+        window = self.scene.geometry.lateral != "free"  # a piece of an infinite film
+        new, w = ale.move_mesh(mesh, v, dt, self.scene.fem.smoothing, window)
+        n_bad = int(np.sum(signed_areas(new.p, new.t) <= 0))
+        if n_bad:
+            raise BlowUp(f"inverted element at step {self.step_count} ({n_bad} triangles)")
+        return new, w
+
+    def _solve(self, mesh: MeshTri, a: NDArray) -> StokesSolution:
+        f, s, g = self.scene.fluid, self.scene.suspension, self.scene.geometry
+        k = f.density * f.omega**2
+        dirichlet, traction = {"plate": "noslip"}, {}
+        if g.lateral != "free":
+            lateral = ale.boundary_vertices(mesh, "lateral")
+            h = float(mesh.p[1, lateral].max())  # current film height at the lateral edge
+            film = exact.flat_film(h, eta=f.viscosity, density=f.density, omega=f.omega)
+            if g.lateral == "exact_traction":
+                traction["lateral"] = film.traction
+            else:
+                dirichlet["lateral"] = film.velocity
+        sol = solve_stokes(
+            mesh,
+            self.pair,
+            eta=f.viscosity,
+            Np=s.Np,
+            a=a,
+            closure=s.closure,
+            body_force=lambda r, z: (k * r, np.zeros_like(r)),
+            dirichlet=dirichlet,
+            traction=traction,
+            penalty=self.scene.fem.penalty,
+        )
+        if not np.all(np.isfinite(sol.u)):
+            raise BlowUp(
+                f"{sol.status} {self.pair.name} system at step {self.step_count}: velocity not "
+                f"finite (pressure null space {sol.diagnostics['pressure_null_space']})"
+            )
+        return sol
+
+    def _transport(self, new: MeshTri, w: NDArray, sol: StokesSolution, dt: float) -> NDArray:
+        """Orientation at the new vertices: semi-Lagrangian transport, then ``orientation.step``."""
+        old = self.mesh
+        v = sol.velocity_at_vertices()
+        g = sol.velocity_gradient_at_vertices()
+        L = kinematics.velocity_gradient(old.p[0], v[:, 0], *g.T)
+        departure = old.p.T - dt * (v - w)  # x_new − Δt v = x_old − Δt (v − v_mesh)
+        a_dep = ale.interpolate_p1(old, self.a, departure)
+        L_dep = ale.interpolate_p1(old, L, departure)
+        s = self.scene.suspension
+        return orientation.step(
+            a_dep,
+            L_dep,
+            dt,
+            k=s.k,
+            Dr=s.Dr,
+            method=self.scene.time.orientation_method,
+            closure=s.closure,
+        )

@@ -1,0 +1,337 @@
+"""Assemble and solve one axisymmetric mixed Stokes problem (DESIGN §1 weak form, §4).
+
+    [ A   Bᵀ ] [u]   [f]      A = viscous term, B = −∫ q div(u) r dΩ,
+    [ B  −C  ] [p] = [0],     C = pressure-jump penalty (``fem-p1p0-stab`` only).
+
+Boundary conditions: named Dirichlet boundaries (no slip or a given velocity), only u_r = 0 on
+the axis, a given traction on named boundaries, traction free elsewhere. The saddle-point system
+is factorised with SuperLU (COLAMD ordering). A singular system (plain P1–P0: spurious pressure
+modes) is reported in ``StokesSolution.status`` and ``diagnostics``, not hidden.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+from numpy.typing import NDArray
+from scipy.sparse.linalg import splu
+from skfem import (
+    Basis,
+    CellBasis,
+    ElementTriP1,
+    FacetBasis,
+    Functional,
+    InteriorFacetBasis,
+    MeshTri,
+    asm,
+)
+
+from fem_baseline import forms
+from fem_baseline.exact import ExactSolution
+from fem_baseline.pairs import Pair, get_pair
+from fem_baseline.quality import signed_areas
+
+__all__ = ["StokesSolution", "solve_stokes", "pressure_nullity"]
+
+VelocityBC = str | Callable[[NDArray, NDArray], tuple[NDArray, NDArray]]
+TractionBC = Callable[[NDArray, NDArray, NDArray], tuple[NDArray, NDArray]]
+
+# Relative residual above which a solve is flagged: a regular system solved by SuperLU in double
+# precision leaves ~1e-12; a singular one that SuperLU still gets through leaves far more.
+_RESIDUAL_TOL = 1e-8
+# Error integrals use a quadrature well above the element degree (the flat film is cubic × r).
+_ERROR_INTORDER = 8
+
+
+@dataclass(frozen=True)
+class StokesSolution:
+    """Result of ``solve_stokes``.
+
+    Attributes
+    ----------
+    pair : Pair
+        The element pair used.
+    velocity_basis, pressure_basis : skfem.CellBasis
+        Bases on the mesh the problem was solved on.
+    u : ndarray, shape (velocity_basis.N,)
+        Velocity DOFs (interleaved u_r, u_z as scikit-fem orders them).
+    p : ndarray, shape (pressure_basis.N,)
+        Pressure DOFs.
+    status : str
+        ``"ok"``; ``"singular"``: spurious pressure modes in an unstabilised pair (the pressure
+        is not unique; u and p are NaN when SuperLU met an exactly zero pivot, else the
+        velocity may still be usable); ``"nan"``; or ``"inaccurate"`` (residual above 1e-8).
+    diagnostics : dict
+        ``n_velocity_free``, ``n_pressure``, ``n_unknowns``, ``pressure_null_space`` (P0
+        pressures: dimension of ker Bᵀ, see ``pressure_nullity``), ``residual``,
+        ``assembly_time``, ``solve_time`` [s].
+    """
+
+    pair: Pair
+    velocity_basis: CellBasis
+    pressure_basis: CellBasis
+    u: NDArray[np.float64]
+    p: NDArray[np.float64]
+    status: str
+    diagnostics: dict = field(default_factory=dict)
+
+    @property
+    def mesh(self) -> MeshTri:
+        """The mesh the problem was solved on."""
+        return self.velocity_basis.mesh
+
+    @property
+    def ok(self) -> bool:
+        """True when the solve is regular and finite."""
+        return self.status == "ok"
+
+    @property
+    def u_r(self) -> NDArray[np.float64]:
+        """u_r at the mesh vertices, shape (n,)."""
+        return self.velocity_at_vertices()[:, 0]
+
+    @property
+    def u_z(self) -> NDArray[np.float64]:
+        """u_z at the mesh vertices, shape (n,)."""
+        return self.velocity_at_vertices()[:, 1]
+
+    def velocity_at_vertices(self) -> NDArray[np.float64]:
+        """(u_r, u_z) at the vertices, shape (n, 2) (Lagrange vertex DOFs)."""
+        nodal = self.velocity_basis.nodal_dofs
+        return np.column_stack([self.u[nodal[0]], self.u[nodal[1]]])
+
+    def pressure_at_vertices(self) -> NDArray[np.float64]:
+        """Pressure at the vertices, shape (n,); P0 pressures are area-averaged to the vertices."""
+        mesh = self.mesh
+        if not self.pair.discontinuous_pressure:
+            return self.p[self.pressure_basis.nodal_dofs[0]]
+        area = np.abs(signed_areas(mesh.p, mesh.t))
+        num = np.zeros(mesh.nvertices)
+        den = np.zeros(mesh.nvertices)
+        for k in range(3):
+            np.add.at(num, mesh.t[k], area * self.p)
+            np.add.at(den, mesh.t[k], area)
+        return num / den
+
+    def velocity_gradient_at_vertices(self) -> NDArray[np.float64]:
+        """(∂u_r/∂r, ∂u_r/∂z, ∂u_z/∂r, ∂u_z/∂z) at the vertices, shape (n, 4).
+
+        Lumped L2 projection onto P1: g_i = ∫ g φ_i dΩ / ∫ φ_i dΩ (exact for linear g when the
+        velocity is P2; the area-weighted mean of the element gradients when it is P1).
+        """
+        vb = self.velocity_basis
+        grad = vb.interpolate(self.u).grad
+        p1 = vb.with_element(ElementTriP1())
+        comps = np.stack([grad[0][0], grad[0][1], grad[1][0], grad[1][1]])
+        out = np.zeros((4, self.mesh.nvertices))
+        den = np.zeros(self.mesh.nvertices)
+        for i, phi in enumerate(p1.basis):
+            wphi = np.asarray(phi[0]) * p1.dx
+            np.add.at(den, p1.element_dofs[i], wphi.sum(axis=1))
+            for c in range(4):
+                np.add.at(out[c], p1.element_dofs[i], (comps[c] * wphi).sum(axis=1))
+        return (out / den).T
+
+    def _errors(self, exact: ExactSolution) -> dict[str, float]:
+        mesh = self.mesh
+        vb = Basis(mesh, self.pair.velocity_element, intorder=_ERROR_INTORDER)
+        pb = vb.with_element(self.pressure_basis.elem)
+
+        @Functional
+        def errors(w):
+            r, z = w.x
+            vr, vz = exact.velocity(r, z)
+            g = exact.gradient(r, z)
+            eu = (w.u[0] - vr) ** 2 + (w.u[1] - vz) ** 2
+            uh = w.u.grad
+            eg = (
+                (uh[0][0] - g[0]) ** 2
+                + (uh[0][1] - g[1]) ** 2
+                + (uh[1][0] - g[2]) ** 2
+                + (uh[1][1] - g[3]) ** 2
+                + ((w.u[0] - vr) / r) ** 2
+            )
+            return np.stack([eu, eg, (w.p - exact.pressure(r, z)) ** 2]) * r
+
+        totals = errors.elemental(vb, u=vb.interpolate(self.u), p=pb.interpolate(self.p))
+        return dict(zip(("l2u", "h1u", "l2p"), np.sqrt(totals.sum(axis=-1)), strict=True))
+
+    def l2_velocity_error(self, exact: ExactSolution) -> float:
+        """‖u − u_ex‖ in L²(Ω; r dr dz) [m/s · m^{3/2}]."""
+        return float(self._errors(exact)["l2u"])
+
+    def h1_velocity_error(self, exact: ExactSolution) -> float:
+        """Axisymmetric H¹ seminorm (∫ |∇(u − u_ex)|² + ((u_r − u_ex,r)/r)² r dr dz)^{1/2}."""
+        return float(self._errors(exact)["h1u"])
+
+    def l2_pressure_error(self, exact: ExactSolution) -> float:
+        """‖p − p_ex‖ in L²(Ω; r dr dz)."""
+        return float(self._errors(exact)["l2p"])
+
+
+def pressure_nullity(B: sp.spmatrix, n_velocity_free: int) -> int:
+    """Estimated dimension of ker Bᵀ (spurious pressure modes) of the constrained divergence.
+
+    The count of pressures exceeding free velocities is a lower bound; the zero pivots of a
+    symmetric-mode SuperLU factorisation of B Bᵀ give the rest (checked against a dense SVD on
+    4×4 to 16×16 structured and criss-cross meshes: equal). A factorisation that SuperLU finds
+    exactly singular leaves the lower bound (at least 1).
+
+    Parameters
+    ----------
+    B : sparse matrix, shape (n_pressure, n_velocity_free)
+        Divergence block restricted to the free velocity DOFs.
+    n_velocity_free : int
+        Number of free velocity DOFs.
+
+    References
+    ----------
+    Chapelle D., Bathe K. J. (1993). The inf-sup test. Comput. Struct. 47, 537–545.
+    https://doi.org/10.1016/0045-7949(93)90340-J
+    """
+    bound = max(B.shape[0] - n_velocity_free, 0)
+    S = (B @ B.T).tocsc()
+    try:
+        lu = splu(S, permc_spec="COLAMD", diag_pivot_thresh=0.0, options={"SymmetricMode": True})
+    except RuntimeError:  # exactly singular
+        return max(bound, 1)
+    d = np.abs(lu.U.diagonal())
+    # Pivots below 1e-10 of the largest are zero up to round-off (S is scaled like h⁴ r²).
+    return max(bound, int(np.sum(d < 1e-10 * d.max())))
+
+
+def _dirichlet(
+    vb: CellBasis, dirichlet: Mapping[str, VelocityBC]
+) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+    """Constrained velocity DOFs and the prescribed values (Lagrange DOFs are point values)."""
+    x = np.zeros(vb.N)
+    fixed = [vb.get_dofs("axis").all("u^1")] if "axis" in vb.mesh.boundaries else []
+    for name, bc in dirichlet.items():
+        if name not in vb.mesh.boundaries:
+            raise ValueError(f"unknown boundary {name!r}; allowed: {', '.join(vb.mesh.boundaries)}")
+        if not (bc == "noslip" or callable(bc)):
+            raise ValueError(f"Dirichlet condition on {name!r} must be 'noslip' or a callable")
+        dofs = vb.get_dofs(name)
+        for comp in (0, 1):
+            d = dofs.all(f"u^{comp + 1}")
+            if callable(bc):
+                x[d] = bc(*vb.doflocs[:, d])[comp]
+            fixed.append(d)
+    D = np.unique(np.concatenate(fixed)) if fixed else np.zeros(0, dtype=np.int64)
+    return D, x
+
+
+def solve_stokes(
+    mesh: MeshTri,
+    pair: str | Pair,
+    *,
+    eta: float,
+    Np: float = 0.0,
+    a: NDArray[np.float64] | None = None,
+    closure: str = "quadratic",
+    body_force: Callable[[NDArray, NDArray], tuple[NDArray, NDArray]] | None = None,
+    dirichlet: Mapping[str, VelocityBC] | None = None,
+    traction: Mapping[str, TractionBC] | None = None,
+    penalty: float = 0.1,
+) -> StokesSolution:
+    """Solve the axisymmetric Stokes problem of DESIGN §1 on ``mesh`` with the pair ``pair``.
+
+    Parameters
+    ----------
+    mesh : skfem.MeshTri
+        Mesh in (r, z) with r ≥ 0 and named boundaries (see ``fem_baseline.mesh``).
+    pair : str or Pair
+        ``"fem-p1p0"``, ``"fem-p1p0-stab"``, ``"fem-p2p1"`` or ``"fem-mini"``.
+    eta : float
+        Viscosity η [Pa s].
+    Np : float
+        Particle number N_p; 0 skips the orientation coupling (``a`` is not read).
+    a : ndarray, shape (n_vertices, 3, 3), optional
+        Orientation tensor at the mesh vertices (interpolated as P1); required if Np > 0.
+    closure : str
+        Closure of the 4th-order tensor (``nem.physics.closures``).
+    body_force : callable, optional
+        ``f(r, z) -> (f_r, f_z)`` [N/m³], e.g. the centrifugal load (ρω²r, 0).
+    dirichlet : mapping, optional
+        Boundary name → ``"noslip"`` or ``g(r, z) -> (v_r, v_z)``. Default ``{"plate": "noslip"}``.
+        On a boundary called ``axis`` u_r = 0 is always imposed (and only u_r).
+    traction : mapping, optional
+        Boundary name → ``t(r, z, n) -> (t_r, t_z)``; all other boundaries are traction free.
+    penalty : float
+        δ of the pressure-jump term (``fem-p1p0-stab`` only).
+
+    Returns
+    -------
+    StokesSolution
+
+    References
+    ----------
+    Cueto et al. (2008), eq. 19, https://doi.org/10.1007/s12289-008-0377-5;
+    Burman & Hansbo (2006), https://doi.org/10.1016/j.cma.2005.05.009
+    """
+    pair = get_pair(pair)
+    dirichlet = {"plate": "noslip"} if dirichlet is None else dirichlet
+    t0 = time.perf_counter()
+    vb = Basis(mesh, pair.velocity_element, intorder=pair.intorder)
+    pb = vb.with_element(pair.pressure)
+    kwargs = {}
+    if Np:
+        if a is None:
+            raise ValueError("Np > 0 needs the orientation a at the vertices")
+        p1 = vb.with_element(ElementTriP1())
+        aq = np.stack([np.asarray(p1.interpolate(a[:, i, j])) for i in range(3) for j in range(3)])
+        kwargs["a"] = np.moveaxis(aq, 0, -1).reshape(aq.shape[1:] + (3, 3))
+    A = asm(forms.viscous(eta, Np, closure), vb, **kwargs)
+    B = -asm(forms.divergence, vb, pb)
+    f = np.zeros(vb.N)
+    if body_force is not None:
+        f += asm(forms.body_force(body_force), vb)
+    for name, t in (traction or {}).items():
+        fb = FacetBasis(mesh, pair.velocity_element, facets=mesh.boundaries[name], intorder=6)
+        f += asm(forms.traction(t), fb)
+    C = sp.csr_matrix((pb.N, pb.N))
+    if pair.stabilised:
+        fbs = [InteriorFacetBasis(mesh, pair.pressure, side=i) for i in (0, 1)]
+        C = asm(forms.pressure_jump(penalty, eta), fbs, fbs)
+    K = sp.bmat([[A, B.T], [B, -C]], format="csc")
+    rhs = np.concatenate([f, np.zeros(pb.N)])
+    D, x = _dirichlet(vb, dirichlet)
+    x = np.concatenate([x, np.zeros(pb.N)])
+    free = np.setdiff1d(np.arange(K.shape[0]), D)
+    Kff = K[free][:, free].tocsc()
+    bf = rhs[free] - K[free][:, D] @ x[D]
+    t1 = time.perf_counter()
+    status = "ok"
+    try:
+        x[free] = splu(Kff, permc_spec="COLAMD").solve(bf)
+    except RuntimeError:  # SuperLU: "Factor is exactly singular"
+        x[free] = np.nan
+        status = "singular"
+    t2 = time.perf_counter()
+    nullity = 0
+    if pair.discontinuous_pressure:
+        nullity = pressure_nullity(B[:, np.setdiff1d(np.arange(vb.N), D)], vb.N - D.size)
+    residual = np.nan
+    if status == "ok":
+        if not np.all(np.isfinite(x)):
+            status = "nan"
+        else:
+            residual = float(np.linalg.norm(Kff @ x[free] - bf) / max(np.linalg.norm(bf), 1e-300))
+            if nullity and not pair.stabilised:
+                status = "singular"
+            elif residual > _RESIDUAL_TOL:
+                status = "inaccurate"
+    diagnostics = {
+        "n_velocity_free": int(vb.N - D.size),
+        "n_pressure": int(pb.N),
+        "n_unknowns": int(free.size),
+        "pressure_null_space": nullity,
+        "residual": residual,
+        "assembly_time": t1 - t0,
+        "solve_time": t2 - t1,
+    }
+    return StokesSolution(pair, vb, pb, x[: vb.N], x[vb.N :], status, diagnostics)

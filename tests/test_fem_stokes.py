@@ -1,0 +1,80 @@
+"""FEM baseline: patch test per pair, flat film against Emslie–Bonner–Peck, singularity report."""
+
+import numpy as np
+import pytest
+
+from fem_baseline import exact, mesh_rectangle, solve_stokes
+
+STABLE = ("fem-p1p0-stab", "fem-p2p1", "fem-mini")
+ETA, RHO, OMEGA, H, R = 10.0, 1150.0, 2000 * 2 * np.pi / 60, 1e-3, 2e-3
+
+
+def _patch(pair: str, kind: str):
+    ex = exact.linear_patch(c=1.0, p0=2.0, eta=1.0)
+    mesh = mesh_rectangle(1.0, 1.0, 4, 4, kind)
+    sol = solve_stokes(
+        mesh,
+        pair,
+        eta=1.0,
+        dirichlet={"plate": ex.velocity, "lateral": ex.velocity},
+        traction={"free": ex.traction},
+    )
+    return sol, ex
+
+
+@pytest.mark.parametrize("kind", ["structured", "criss-cross"])
+@pytest.mark.parametrize("pair", STABLE)
+def test_does_each_stable_pair_reproduce_the_linear_patch(pair, kind):
+    sol, ex = _patch(pair, kind)
+    assert sol.ok, sol.diagnostics
+    assert sol.l2_velocity_error(ex) < 1e-12
+    assert sol.h1_velocity_error(ex) < 1e-11
+    assert sol.l2_pressure_error(ex) < 1e-11
+
+
+def test_plain_p1p0_patch_is_reported_singular_not_hidden():
+    # Structured mesh: more pressures than free velocities, SuperLU meets a zero pivot.
+    sol, _ = _patch("fem-p1p0", "structured")
+    assert sol.status == "singular"
+    assert sol.diagnostics["pressure_null_space"] >= 1
+    # Criss-cross: velocity exact, pressure polluted by the spurious modes, and flagged.
+    sol, ex = _patch("fem-p1p0", "criss-cross")
+    assert sol.status == "singular"
+    assert sol.l2_velocity_error(ex) < 1e-12
+    assert sol.l2_pressure_error(ex) > 1.0
+
+
+def _film_errors(pair: str, n: int, kind: str = "structured"):
+    ex = exact.flat_film(H, eta=ETA, density=RHO, omega=OMEGA)
+    sol = solve_stokes(
+        mesh_rectangle(R, H, 2 * n, n, kind),
+        pair,
+        eta=ETA,
+        body_force=lambda r, z: (RHO * OMEGA**2 * r, np.zeros_like(r)),
+        traction={"lateral": ex.traction},
+    )
+    assert sol.ok, sol.diagnostics
+    return np.array([sol.l2_velocity_error(ex), sol.h1_velocity_error(ex)])
+
+
+@pytest.mark.parametrize(
+    "pair, kind, rates",
+    [
+        ("fem-p2p1", "structured", (3.0, 2.0)),
+        ("fem-p1p0-stab", "structured", (2.0, 1.0)),
+        ("fem-p1p0", "criss-cross", (2.0, 1.0)),
+        ("fem-mini", "structured", (2.0, 1.0)),
+    ],
+)
+def test_flat_film_velocity_converges_at_the_expected_rate(pair, kind, rates):
+    coarse, fine = _film_errors(pair, 2, kind), _film_errors(pair, 4, kind)
+    observed = np.log2(coarse / fine)
+    # 0.3 below theory: the coarse pair (2 and 4 cells across) is not yet asymptotic.
+    assert np.all(observed > np.array(rates) - 0.3), f"observed rates {observed}"
+    # v_r ~ 0.025 m/s over Ω of size ~2e-3 × 1e-3: relative errors below a few per cent.
+    assert fine[0] < 5e-9, fine
+
+
+def test_plain_p1p0_locks_on_a_structured_mesh():
+    coarse, fine = _film_errors("fem-p1p0", 2), _film_errors("fem-p1p0", 4)
+    assert np.all(np.log2(coarse / fine) < 0.2), "P1–P0 structured was expected to lock"
