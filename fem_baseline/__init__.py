@@ -11,21 +11,17 @@ Plain function API (used by the verification suite):
   u_r = 0 on the axis. ``StokesSolution`` has ``status`` (``"ok"``/``"singular"``/…),
   ``diagnostics``, ``velocity_at_vertices()``, ``pressure_at_vertices()``,
   ``l2_velocity_error(exact)``, ``h1_velocity_error(exact)``, ``l2_pressure_error(exact)``.
-- ``exact.linear_patch(c, p0, eta)``, ``exact.flat_film(h, eta=, density=, omega=)``,
-  ``exact.flat_film_height(t, h0, ...)``: ``ExactSolution`` objects (velocity, gradient,
-  pressure, traction).
+- Exact solutions (patch, flat film) live in ``nem.exact``, shared with the NEM solver.
 - ``mesh_quality(p, t) -> MeshQuality(min_angle_deg, max_aspect, n_inverted)``.
 - ``FemStepper(scene, solver)`` (``fem_baseline.stepper``): the driver protocol.
 """
 
-from fem_baseline import exact
 from fem_baseline.mesh import mesh_profile, mesh_rectangle
 from fem_baseline.pairs import PAIRS, get_pair
 from fem_baseline.quality import mesh_quality
 from fem_baseline.stokes import StokesSolution, solve_stokes
 
 __all__ = [
-    "exact",
     "mesh_profile",
     "mesh_rectangle",
     "PAIRS",

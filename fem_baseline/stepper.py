@@ -13,7 +13,8 @@ import numpy as np
 from numpy.typing import NDArray
 from skfem import MeshTri
 
-from fem_baseline import ale, exact
+from fem_baseline import ale
+from nem import exact
 from fem_baseline.mesh import mesh_profile
 from fem_baseline.pairs import get_pair
 from fem_baseline.quality import mesh_quality, signed_areas

@@ -31,7 +31,7 @@ from skfem import (
 )
 
 from fem_baseline import forms
-from fem_baseline.exact import ExactSolution
+from nem.exact import ExactSolution
 from fem_baseline.pairs import Pair, get_pair
 from fem_baseline.quality import signed_areas
 

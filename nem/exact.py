@@ -8,14 +8,95 @@ neglected. With K = ρω²/(3η):
     dh/dt = −2ρω²h³/(3η),  h(t) = h₀ / sqrt(1 + 4 K h₀² t).
 
 Along an EBP characteristic of any initial profile: r = r₀ (1 + 4Kh₀²t)^{3/4},
-h = h₀ (1 + 4Kh₀²t)^{-1/2}, so a Gaussian drop's centre follows H / sqrt(1 + 4KH²t) until
+h = h₀ (1 + 4Kh₀²t)^{-1/2}, so a thin Gaussian drop's centre follows H / sqrt(1 + 4KH²t) until
 characteristics cross.
+
+Each solution is an ``ExactSolution``: velocity, velocity gradient and pressure as vectorised
+callables of (r, z), and the traction σ·n built from ``nem.physics.constitutive.stress``
+(Newtonian, N_p = 0). Both solvers and the verification studies use these.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from nem.physics import constitutive, kinematics
+
+Field2 = Callable[[NDArray, NDArray], tuple[NDArray, NDArray]]
+
+
+@dataclass(frozen=True)
+class ExactSolution:
+    """An exact solution (v_r, v_z, p)(r, z) of axisymmetric Stokes flow with viscosity ``eta``.
+
+    Attributes
+    ----------
+    velocity : callable
+        ``velocity(r, z) -> (v_r, v_z)``.
+    gradient : callable
+        ``gradient(r, z) -> (∂v_r/∂r, ∂v_r/∂z, ∂v_z/∂r, ∂v_z/∂z)``.
+    pressure : callable
+        ``pressure(r, z) -> p``.
+    eta : float
+        Viscosity [Pa s].
+    """
+
+    velocity: Field2
+    gradient: Callable[[NDArray, NDArray], tuple[NDArray, NDArray, NDArray, NDArray]]
+    pressure: Callable[[NDArray, NDArray], NDArray]
+    eta: float
+
+    def stress(self, r: NDArray, z: NDArray) -> NDArray[np.float64]:
+        """Cauchy stress σ = −p I + 2η D, shape (..., 3, 3), from ``nem.physics``."""
+        r, z = np.broadcast_arrays(np.asarray(r, float), np.asarray(z, float))
+        L = kinematics.velocity_gradient(r, self.velocity(r, z)[0], *self.gradient(r, z))
+        return constitutive.stress(L, self.pressure(r, z), None, eta=self.eta, Np=0.0)
+
+    def traction(self, r: NDArray, z: NDArray, n: NDArray) -> tuple[NDArray, NDArray]:
+        """σ·n on a boundary with outward normal ``n`` of shape (2, ...) in (r, z)."""
+        s = self.stress(r, z)
+        return (
+            s[..., 0, 0] * n[0] + s[..., 0, 2] * n[1],
+            s[..., 2, 0] * n[0] + s[..., 2, 2] * n[1],
+        )
+
+
+def linear_patch(c: float = 1.0, p0: float = 0.0, eta: float = 1.0) -> ExactSolution:
+    """v_r = c r, v_z = −2 c z, p = p0: exact with no body force (DESIGN §2, patch test)."""
+    return ExactSolution(
+        velocity=lambda r, z: (c * r, -2.0 * c * z),
+        gradient=lambda r, z: (
+            np.full_like(r, c),
+            np.zeros_like(r),
+            np.zeros_like(r),
+            np.full_like(r, -2.0 * c),
+        ),
+        pressure=lambda r, z: np.full_like(r, p0),
+        eta=eta,
+    )
+
+
+def flat_film(h: float, *, eta: float, density: float, omega: float) -> ExactSolution:
+    """Emslie–Bonner–Peck flow in a film of thickness ``h`` under the load ρω²r e_r.
+
+    v_r = (ρω²r/η)(h z − z²/2), v_z = −(ρω²/η)(h z² − z³/3), p = −ρω²(h² + 2 h z − z²).
+    """
+    k = density * omega**2
+    return ExactSolution(
+        velocity=lambda r, z: (k * r / eta * (h * z - z**2 / 2), -k / eta * (h * z**2 - z**3 / 3)),
+        gradient=lambda r, z: (
+            k / eta * (h * z - z**2 / 2),
+            k * r / eta * (h - z),
+            np.zeros_like(r),
+            -k / eta * (2 * h * z - z**2),
+        ),
+        pressure=lambda r, z: -k * (h**2 + 2 * h * z - z**2),
+        eta=eta,
+    )
 
 
 def film_thickness(t: ArrayLike, h0: float, *, density: float, omega: float, viscosity: float):
@@ -24,64 +105,7 @@ def film_thickness(t: ArrayLike, h0: float, *, density: float, omega: float, vis
     return h0 / np.sqrt(1.0 + 4.0 * k * h0**2 * np.asarray(t, dtype=float))
 
 
-def film_velocity(
-    r: ArrayLike, z: ArrayLike, h: float, *, density: float, omega: float, viscosity: float
-) -> tuple[NDArray, NDArray]:
-    """EBP velocity (v_r, v_z) at (r, z) in a film of thickness h."""
-    r, z = np.asarray(r, dtype=float), np.asarray(z, dtype=float)
-    c = density * omega**2 / viscosity
-    return c * r * (h * z - 0.5 * z**2), -c * (h * z**2 - z**3 / 3.0)
-
-
-def film_velocity_gradient(
-    r: ArrayLike, z: ArrayLike, h: float, *, density: float, omega: float, viscosity: float
-) -> tuple[NDArray, NDArray, NDArray, NDArray]:
-    """(∂v_r/∂r, ∂v_r/∂z, ∂v_z/∂r, ∂v_z/∂z) of the EBP film velocity."""
-    r, z = np.broadcast_arrays(np.asarray(r, dtype=float), np.asarray(z, dtype=float))
-    c = density * omega**2 / viscosity
-    return c * (h * z - 0.5 * z**2), c * r * (h - z), np.zeros_like(r), -c * (2 * h * z - z**2)
-
-
-def film_pressure(z: ArrayLike, h: float, *, density: float, omega: float) -> NDArray:
-    """EBP pressure p = −ρω²(h² + 2hz − z²), so that σ·e_z = 0 on the free surface z = h."""
-    z = np.asarray(z, dtype=float)
-    return -density * omega**2 * (h**2 + 2 * h * z - z**2)
-
-
-def film_traction(
-    r: ArrayLike,
-    z: ArrayLike,
-    normal: ArrayLike,
-    h: float,
-    *,
-    density: float,
-    omega: float,
-    viscosity: float,
-) -> tuple[NDArray, NDArray]:
-    """Traction σ·n = (t_r, t_z) of the exact film solution on a surface of unit normal (n_r, n_z)."""
-    normal = np.asarray(normal, dtype=float)
-    drr, drz, dzr, dzz = film_velocity_gradient(
-        r, z, h, density=density, omega=omega, viscosity=viscosity
-    )
-    p = film_pressure(z, h, density=density, omega=omega)
-    s_rr = -p + 2 * viscosity * drr
-    s_zz = -p + 2 * viscosity * dzz
-    s_rz = viscosity * (drz + dzr)
-    return s_rr * normal[..., 0] + s_rz * normal[..., 1], s_rz * normal[..., 0] + s_zz * normal[
-        ..., 1
-    ]
-
-
-def drop_centre_height(
-    t: ArrayLike, height: float, *, density: float, omega: float, viscosity: float
-) -> NDArray:
-    """EBP characteristic through the axis of any profile: H / sqrt(1 + 4KH²t)."""
-    return film_thickness(t, height, density=density, omega=omega, viscosity=viscosity)
-
-
-def gaussian_crossing_time(
-    height: float, *, density: float, omega: float, viscosity: float
-) -> float:
+def gaussian_crossing_time(height: float, *, density: float, omega: float, viscosity: float) -> float:
     """Time ≈ 0.882/(K H²) at which EBP characteristics of a Gaussian drop first cross."""
     k = density * omega**2 / (3.0 * viscosity)
     return 0.882 / (k * height**2)

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 import nem.physics.constitutive as constitutive
-from fem_baseline import exact, mesh_rectangle, solve_stokes
+from fem_baseline import mesh_rectangle, solve_stokes
+from nem import exact
 from fem_baseline.stepper import FemStepper
 from nem.errors import BlowUp
 from nem.scene import parse_scene
@@ -34,7 +35,7 @@ def test_flat_film_height_follows_ebp_after_a_few_steps():
         st.advance(0.01)
     rec = st.snapshot().record
     f = scene.fluid
-    h = exact.flat_film_height(0.05, 1e-3, eta=f.viscosity, density=f.density, omega=f.omega)
+    h = exact.film_thickness(0.05, 1e-3, viscosity=f.viscosity, density=f.density, omega=f.omega)
     # Midpoint positions: O(dt²) ≈ 1e-4 relative in h; the velocity is near exact (P2–P1).
     assert abs(rec["h_axis"] / h - 1) < 1e-3, rec["h_axis"] / h - 1
     assert rec["n_inverted"] == 0 and rec["min_angle_deg"] > 20

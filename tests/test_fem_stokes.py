@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from fem_baseline import exact, mesh_rectangle, solve_stokes
+from fem_baseline import mesh_rectangle, solve_stokes
+from nem import exact
 
 STABLE = ("fem-p1p0-stab", "fem-p2p1", "fem-mini")
 ETA, RHO, OMEGA, H, R = 10.0, 1150.0, 2000 * 2 * np.pi / 60, 1e-3, 2e-3

@@ -14,7 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from fem_baseline import exact, mesh_rectangle, solve_stokes
+from fem_baseline import mesh_rectangle, solve_stokes
+from nem import exact
 
 ETA, RHO, OMEGA, H = 10.0, 1150.0, 2000 * 2 * np.pi / 60, 1e-3
 # Unknowns per structured quad (two triangles): 2 velocity comps × DOFs per vertex-equivalent +

@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 from nem import exact
 from nem.errors import BlowUp, InputError
 from nem.geometry import alpha_shape
+from nem.geometry.delaunay import nodal_spacing
 from nem.interp import laplace, sibson
 from nem.io import Snapshot
 from nem.layout import initial_nodes
@@ -42,8 +43,10 @@ class NemStepper:
             scene.geometry.lateral != "free"
         )
         self.evolve_orientation = scene.suspension.Np > 0.0 or scene.output.orientation
+        # α is measured against the initial spacing: the nodes are material points, and the
+        # median spacing of a thinning film shrinks with its thickness and would tear it
+        self.spacing = nodal_spacing(self.nodes)
         self.a = np.broadcast_to(np.eye(3) / 3.0, (n, 3, 3)).copy()
-        self.t = 0.0
         self.timings: dict[str, float] = {}
 
     # -- driver protocol -------------------------------------------------------------------
@@ -66,7 +69,7 @@ class NemStepper:
         """Geometry, shape functions, assembly and solve on the current cloud."""
         tic = time.perf_counter()
         try:
-            self.domain = alpha_shape(self.nodes, self.scene.nem.alpha)
+            self.domain = alpha_shape(self.nodes, self.scene.nem.alpha, h=self.spacing)
         except InputError as exc:
             raise BlowUp(f"α-shape failed: {exc}") from exc
         if len(self.domain.orphans):
@@ -102,13 +105,11 @@ class NemStepper:
                 method=self.scene.time.orientation_method,
                 closure=s.closure,
             )
-        start, t0 = self.nodes.copy(), self.t
+        start = self.nodes.copy()
         if self.scene.time.position_update == "midpoint":
             self._move(start, 0.5 * dt, self.solution.velocity)
-            self.t = t0 + 0.5 * dt
             self.solve()
         self._move(start, dt, self.solution.velocity)
-        self.t = t0 + dt
         self.solve()
 
     def snapshot(self) -> Snapshot:
@@ -167,21 +168,21 @@ class NemStepper:
         dofs.append(np.flatnonzero(self.on_axis & ~self.on_plate))
         values = [np.zeros(len(d)) for d in dofs]
         load = None
-        h = self._exact_film_thickness()
         lateral = self.on_lateral & ~self.on_plate
-        if s.geometry.lateral == "exact_velocity":
-            idx = np.flatnonzero(lateral)
-            vr, vz = exact.film_velocity(*self.nodes[idx].T, h, **self._fluid())
-            dofs += [idx, n + idx]
-            values += [vr, vz]
-        elif s.geometry.lateral == "exact_traction":
-            edges = self.domain.boundary_edges
-            on_side = self.on_lateral[edges].all(axis=1)
-            load = traction_vector(
-                self.nodes,
-                edges[on_side],
-                lambda r, z, nrm: exact.film_traction(r, z, nrm, h, **self._fluid()),
-            )
+        if lateral.any():
+            # the film of the current (computed) thickness at the lateral edge, as in the FEM
+            h = float(self.nodes[self.on_lateral, 1].max())
+            film = exact.flat_film(h, eta=s.fluid.viscosity, density=s.fluid.density, omega=s.fluid.omega)
+            if s.geometry.lateral == "exact_velocity":
+                idx = np.flatnonzero(lateral)
+                vr, vz = film.velocity(*self.nodes[idx].T)
+                dofs += [idx, n + idx]
+                values += [vr, vz]
+            else:
+                edges = self.domain.boundary_edges
+                load = traction_vector(
+                    self.nodes, edges[self.on_lateral[edges].all(axis=1)], film.traction
+                )
         return solve_stokes(
             self.domain,
             rule,
@@ -195,13 +196,6 @@ class NemStepper:
             closure=s.suspension.closure,
             load=load,
         )
-
-    def _fluid(self) -> dict:
-        f = self.scene.fluid
-        return {"density": f.density, "omega": f.omega, "viscosity": f.viscosity}
-
-    def _exact_film_thickness(self) -> float:
-        return float(exact.film_thickness(self.t, self.scene.geometry.height, **self._fluid()))
 
     def _move(self, start: NDArray, dt: float, velocity: NDArray) -> None:
         """x ← start + dt v; nodes reaching the plate are put on it and stick."""

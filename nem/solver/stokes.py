@@ -37,7 +37,7 @@ class StokesSolution:
 def traction_vector(nodes: NDArray, edges: NDArray, traction) -> NDArray:
     """Load ∮ t·w r dΓ (2n,) on boundary ``edges`` (b, 2), domain on the left of each edge.
 
-    ``traction(r, z, normal) -> (t_r, t_z)``. The α-NEM shape functions are linear along boundary
+    ``traction(r, z, normal) -> (t_r, t_z)`` with ``normal`` of shape (2, ...) (n_r, n_z). The α-NEM shape functions are linear along boundary
     edges (they depend only on the edge's two nodes), so the edge hat functions are exact here.
     """
     n = len(nodes)
@@ -50,7 +50,7 @@ def traction_vector(nodes: NDArray, edges: NDArray, traction) -> NDArray:
     length = np.linalg.norm(d, axis=1)
     normal = np.stack([d[:, 1], -d[:, 0]], axis=1) / length[:, None]
     pts = p0[:, None] + xi[None, :, None] * d[:, None]  # (b, g, 2)
-    tr, tz = traction(pts[..., 0], pts[..., 1], normal[:, None, :])
+    tr, tz = traction(pts[..., 0], pts[..., 1], normal.T[:, :, None])
     w = wxi[None, :] * length[:, None] * pts[..., 0]
     for comp, t in ((0, tr), (1, tz)):
         np.add.at(out, comp * n + edges[:, 0], np.sum(w * t * (1 - xi), axis=1))

@@ -1,0 +1,188 @@
+"""α-shape of the node cloud: the fluid domain of the natural element method.
+
+Keep the Delaunay triangles whose circumradius is at most α·h, h the characteristic nodal spacing
+(the median nearest-neighbour distance, :func:`~nem.geometry.delaunay.nodal_spacing`, unless the
+caller fixes it). The domain is their union, its boundary the edges used by one kept triangle,
+each classified as plate (z = 0), axis (r = 0) or free surface.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.spatial import Delaunay
+
+from nem.errors import InputError
+from nem.geometry.delaunay import (
+    circumcircles,
+    nodal_spacing,
+    oriented,
+    signed_areas,
+    triangulate,
+    validate_nodes,
+)
+
+#: Boundary edge kinds (``AlphaShape.edge_kind``).
+PLATE, AXIS, FREE = 1, 2, 3
+#: Node flag bits (``AlphaShape.node_flags``).
+ON_PLATE, ON_AXIS, ON_FREE = 1, 2, 4
+
+# A node within this fraction of h of z = 0 (r = 0) is on the plate (axis): positions come out of
+# time stepping, so "exactly zero" would miss nodes that are there to round-off.
+BOUNDARY_RTOL = 1e-9
+
+
+@dataclass(frozen=True, eq=False)
+class AlphaShape:
+    """The kept triangles of an α-shape and their boundary.
+
+    Attributes
+    ----------
+    nodes : numpy.ndarray, shape (n, 2)
+        Node coordinates (r, z) (read-only copy).
+    alpha : float
+        Radius factor: a triangle is kept when its circumradius is <= alpha * h.
+    h : float
+        The spacing α was measured against.
+    triangles : numpy.ndarray, shape (m, 3)
+        Kept triangles, vertices counter-clockwise.
+    neighbours : numpy.ndarray, shape (m, 3)
+        Kept triangle across the edge opposite vertex k, -1 on the domain boundary.
+    boundary_edges : numpy.ndarray, shape (b, 2)
+        Edges used by one kept triangle, oriented with the domain on the left.
+    edge_kind : numpy.ndarray, shape (b,)
+        :data:`PLATE`, :data:`AXIS` or :data:`FREE` per boundary edge.
+    node_flags : numpy.ndarray, shape (n,)
+        Bitmask: :data:`ON_PLATE` (z ~ 0), :data:`ON_AXIS` (r ~ 0), :data:`ON_FREE` (end of a free
+        boundary edge).
+    area : float
+        ∫ dA over the kept triangles.
+    volume : float
+        Axisymmetric volume 2π ∫ r dA = 2π Σ_T A_T r̄_T (exact: r is linear on a triangle).
+    orphans : numpy.ndarray, shape (k,)
+        Nodes in no kept triangle.
+    delaunay : scipy.spatial.Delaunay
+        The full triangulation (used to locate points).
+    kept_index : numpy.ndarray, shape (n_simplices,)
+        Index into `triangles` of each Delaunay simplex, -1 if it was dropped.
+    """
+
+    nodes: np.ndarray
+    alpha: float
+    h: float
+    triangles: np.ndarray
+    neighbours: np.ndarray
+    boundary_edges: np.ndarray
+    edge_kind: np.ndarray
+    node_flags: np.ndarray
+    area: float
+    volume: float
+    orphans: np.ndarray
+    delaunay: Delaunay = field(repr=False)
+    kept_index: np.ndarray = field(repr=False)
+
+
+def alpha_shape(
+    nodes, alpha: float, *, tri: Delaunay | None = None, h: float | None = None
+) -> AlphaShape:
+    """α-shape of a node cloud: Delaunay triangles with circumradius <= α·h.
+
+    Parameters
+    ----------
+    nodes : array_like, shape (n, 2)
+        Node coordinates (r, z), r >= 0, z >= 0.
+    alpha : float
+        Radius factor, > 0. With h the median nearest-neighbour distance, a regular grid needs
+        alpha > 1/√2 and a jittered cloud about 1.5.
+    tri : scipy.spatial.Delaunay, optional
+        A triangulation of exactly these nodes, to reuse; computed (and validated) if omitted.
+    h : float, optional
+        Spacing to measure α against; default the median nearest-neighbour distance. Fixing it
+        (e.g. the initial spacing) keeps the criterion constant while the cloud deforms.
+
+    Returns
+    -------
+    AlphaShape
+
+    Raises
+    ------
+    InputError
+        Degenerate nodes (see :func:`~nem.geometry.delaunay.triangulate`), a non-positive alpha
+        or h, a `tri` of other nodes, or an alpha that keeps no triangle (the message gives the
+        smallest alpha that keeps one).
+
+    References
+    ----------
+    H. Edelsbrunner, E. P. Mücke, "Three-dimensional alpha shapes", ACM Trans. Graph. 13 (1994)
+    43-72. doi:10.1145/174462.156635
+    E. Cueto, M. Doblaré, L. Gracia, "Imposing essential boundary conditions in the natural
+    element method by means of density-scaled α-shapes", Int. J. Numer. Meth. Engng 49 (2000)
+    519-546. doi:10.1002/1097-0207(20001010)49:4<519::AID-NME958>3.0.CO;2-0
+    """
+    x = validate_nodes(nodes)
+    if not (np.isfinite(alpha) and alpha > 0):
+        raise InputError(f"alpha must be a finite number > 0, got {alpha!r}")
+    if tri is None:
+        tri = triangulate(x)
+    elif tri.points.shape != x.shape or not np.array_equal(tri.points, x):
+        raise InputError(f"tri triangulates other nodes (shape {tri.points.shape}, not {x.shape})")
+    if h is None:
+        h = nodal_spacing(x)
+    if not (np.isfinite(h) and h > 0):
+        raise InputError(f"spacing h must be a finite number > 0, got {h!r}")
+
+    all_tri, all_nb = oriented(tri)
+    _, radius2 = circumcircles(x, all_tri)
+    keep = radius2 <= (alpha * h) ** 2
+    if not keep.any():
+        smallest = float(np.sqrt(radius2.min()) / h)
+        raise InputError(
+            f"alpha={alpha} keeps no triangle (h={h:.4g}); the smallest circumradius is "
+            f"{smallest:.4g}·h, so alpha must be >= {smallest:.4g}"
+        )
+    kept_index = np.full(len(all_tri), -1, dtype=np.intp)
+    kept_index[keep] = np.arange(keep.sum())
+    triangles = all_tri[keep]
+    nb = all_nb[keep]
+    neighbours = np.where(nb >= 0, kept_index[nb], -1)
+
+    t_b, k_b = np.nonzero(neighbours < 0)
+    boundary_edges = np.column_stack(
+        [triangles[t_b, (k_b + 1) % 3], triangles[t_b, (k_b + 2) % 3]]
+    )
+    tol = BOUNDARY_RTOL * h
+    plate = x[:, 1] <= tol
+    axis = x[:, 0] <= tol
+    i, j = boundary_edges.T
+    edge_kind = np.where(plate[i] & plate[j], PLATE, np.where(axis[i] & axis[j], AXIS, FREE))
+    flags = ON_PLATE * plate + ON_AXIS * axis
+    free = boundary_edges[edge_kind == FREE].ravel()
+    flags[free] |= ON_FREE
+
+    areas = signed_areas(x, triangles)
+    r_centroid = x[triangles, 0].mean(axis=1)
+    used = np.zeros(len(x), dtype=bool)
+    used[triangles.ravel()] = True
+
+    return AlphaShape(
+        nodes=_frozen(x),
+        alpha=float(alpha),
+        h=float(h),
+        triangles=_frozen(triangles),
+        neighbours=_frozen(neighbours),
+        boundary_edges=_frozen(boundary_edges),
+        edge_kind=_frozen(edge_kind.astype(np.int8)),
+        node_flags=_frozen(flags.astype(np.int8)),
+        area=float(areas.sum()),
+        volume=float(2.0 * np.pi * (areas * r_centroid).sum()),
+        orphans=_frozen(np.flatnonzero(~used)),
+        delaunay=tri,
+        kept_index=_frozen(kept_index),
+    )
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    """Mark an array read-only (the dataclass is frozen, so are its arrays)."""
+    a.setflags(write=False)
+    return a

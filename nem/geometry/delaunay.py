@@ -1,0 +1,186 @@
+"""Delaunay triangulation of a validated (r, z) node cloud, oriented counter-clockwise.
+
+The node cloud of an axisymmetric spin-coating scene lives in the half-plane r >= 0 above the
+plate z >= 0. Degenerate clouds (non-finite values, nodes below the plate or behind the axis,
+coincident nodes, fewer than three nodes, all nodes on one line) are refused with an
+:class:`~nem.errors.InputError` that names the offending node, before qhull sees them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import Delaunay, QhullError, cKDTree
+
+from nem.errors import InputError
+
+# Two nodes closer than this fraction of the spacing h are "coincident": qhull would merge them
+# (or leave one out of the triangulation) and every natural-neighbour formula divides by d_I.
+COINCIDENT_RTOL = 1e-9
+
+# A cloud whose second principal extent is below this fraction of the first is "collinear":
+# qhull either fails or returns slivers whose circumcentres are meaningless.
+COLLINEAR_RTOL = 1e-10
+
+
+def validate_nodes(nodes) -> np.ndarray:
+    """Return `nodes` as a float (n, 2) array or raise :class:`InputError` naming the bad node.
+
+    Parameters
+    ----------
+    nodes : array_like, shape (n, 2)
+        Node coordinates (r, z).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, 2)
+        A float64 copy of the nodes.
+    """
+    x = np.array(nodes, dtype=float)
+    if x.ndim != 2 or x.shape[1] != 2:
+        raise InputError(f"nodes must have shape (n, 2) as (r, z) pairs, got shape {x.shape}")
+    n = len(x)
+    if n < 3:
+        raise InputError(f"a triangulation needs at least 3 nodes, got {n}")
+    bad = ~np.isfinite(x).all(axis=1)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise InputError(f"node {i} is not finite: (r, z) = {tuple(x[i])} ({bad.sum()} such nodes)")
+    for axis, name, rule in ((1, "z", "below the plate (z < 0)"), (0, "r", "behind the axis (r < 0)")):
+        bad = x[:, axis] < 0.0
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise InputError(
+                f"node {i} is {rule}: (r, z) = {tuple(x[i])}; {name} must be >= 0 "
+                f"({bad.sum()} such nodes)"
+            )
+    return x
+
+
+def nodal_spacing(nodes: np.ndarray) -> float:
+    """Characteristic spacing h: the median nearest-neighbour distance of the cloud.
+
+    The median (not the mean) keeps h stable when a few nodes crowd together or stray away.
+
+    Parameters
+    ----------
+    nodes : numpy.ndarray, shape (n, 2)
+
+    Returns
+    -------
+    float
+        Median over nodes of the distance to the nearest other node.
+    """
+    return float(np.median(_nearest(nodes)[0]))
+
+
+def _nearest(nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Distance to, and index of, each node's nearest other node (cKDTree)."""
+    dist, idx = cKDTree(nodes).query(nodes, k=2)
+    return dist[:, 1], idx[:, 1]
+
+
+def triangulate(nodes) -> Delaunay:
+    """Delaunay triangulation of a validated node cloud (scipy / qhull).
+
+    Parameters
+    ----------
+    nodes : array_like, shape (n, 2)
+        Node coordinates (r, z) with r >= 0, z >= 0, pairwise distinct, not all collinear.
+
+    Returns
+    -------
+    scipy.spatial.Delaunay
+        The triangulation; use :func:`oriented` for counter-clockwise simplices.
+
+    Raises
+    ------
+    InputError
+        Non-finite, below-plate (z < 0), behind-axis (r < 0), coincident or collinear nodes,
+        fewer than 3 nodes. The message names the first offending node.
+
+    References
+    ----------
+    C. B. Barber, D. P. Dobkin, H. Huhdanpaa, "The Quickhull algorithm for convex hulls",
+    ACM Trans. Math. Softw. 22 (1996) 469-483. doi:10.1145/235815.235821
+    """
+    x = validate_nodes(nodes)
+    dist, idx = _nearest(x)
+    close = dist <= COINCIDENT_RTOL * np.median(dist)
+    if close.any():
+        i = int(np.flatnonzero(close)[0])
+        j = int(idx[i])
+        raise InputError(
+            f"nodes {min(i, j)} and {max(i, j)} coincide at (r, z) = {tuple(x[i])} "
+            f"({close.sum()} nodes have a coincident partner); nodes must be distinct"
+        )
+    centred = x - x.mean(axis=0)
+    s = np.linalg.svd(centred, compute_uv=False)
+    if s[1] <= COLLINEAR_RTOL * s[0]:
+        raise InputError(
+            f"all {len(x)} nodes lie on one line (extent ratio {s[1] / s[0]:.2e}); "
+            "a triangulation needs a two-dimensional cloud"
+        )
+    try:
+        tri = Delaunay(x)
+    except QhullError as err:  # pragma: no cover - the checks above catch the known causes
+        raise InputError(f"qhull could not triangulate the nodes: {err}") from err
+    if len(tri.coplanar):
+        i = int(tri.coplanar[0, 0])
+        raise InputError(
+            f"node {i} at (r, z) = {tuple(x[i])} was left out of the triangulation by qhull "
+            "(numerically coincident with another node)"
+        )
+    return tri
+
+
+def oriented(tri: Delaunay) -> tuple[np.ndarray, np.ndarray]:
+    """Simplices of `tri` ordered counter-clockwise, with matching neighbours.
+
+    Parameters
+    ----------
+    tri : scipy.spatial.Delaunay
+
+    Returns
+    -------
+    triangles : numpy.ndarray, shape (m, 3)
+        Vertex indices, counter-clockwise (positive signed area).
+    neighbours : numpy.ndarray, shape (m, 3)
+        ``neighbours[t, k]`` is the triangle across the edge opposite vertex k (the edge
+        ``(triangles[t, k+1], triangles[t, k+2])``), or -1 on the convex hull.
+    """
+    t = tri.simplices.copy()
+    nb = tri.neighbors.copy()
+    p = tri.points
+    flip = signed_areas(p, t) < 0.0
+    t[flip, 1], t[flip, 2] = t[flip, 2], t[flip, 1].copy()
+    nb[flip, 1], nb[flip, 2] = nb[flip, 2], nb[flip, 1].copy()
+    return t, nb
+
+
+def signed_areas(nodes: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """Signed areas ½ (x1 - x0) × (x2 - x0) of triangles, shape (m,)."""
+    e1 = nodes[triangles[:, 1]] - nodes[triangles[:, 0]]
+    e2 = nodes[triangles[:, 2]] - nodes[triangles[:, 0]]
+    return 0.5 * (e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+
+
+def circumcircles(nodes: np.ndarray, triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Circumcentres and squared circumradii of triangles.
+
+    Computed relative to the first vertex (x1 - x0 = b, x2 - x0 = c):
+    c_T - x0 = (|b|² c⊥ - |c|² b⊥) / (2 b × c) with v⊥ = (-v_z, v_r) rotated by +90°.
+
+    Returns
+    -------
+    centres : numpy.ndarray, shape (m, 2)
+    radius2 : numpy.ndarray, shape (m,)
+    """
+    x0 = nodes[triangles[:, 0]]
+    b = nodes[triangles[:, 1]] - x0
+    c = nodes[triangles[:, 2]] - x0
+    d = 2.0 * (b[:, 0] * c[:, 1] - b[:, 1] * c[:, 0])
+    bb = (b * b).sum(axis=1)
+    cc = (c * c).sum(axis=1)
+    ur = (c[:, 1] * bb - b[:, 1] * cc) / d
+    uz = (b[:, 0] * cc - c[:, 0] * bb) / d
+    return x0 + np.column_stack([ur, uz]), ur * ur + uz * uz

@@ -1,0 +1,430 @@
+"""Natural neighbours of many points at once: point location and Bowyer–Watson cavities.
+
+Both Sibson and Laplace coordinates of a point x come from the Bowyer–Watson cavity of x: the
+triangles whose circumcircle contains x, grown from the triangle that contains x through shared
+edges. With an α-shape domain the cavity grows only through kept triangles (the α-NEM of Cueto et
+al. 2000), so the boundary of the domain behaves like a convex-hull edge. Everything here is
+vectorised over points: the cavities are grown breadth-first, one layer of triangles for all
+points at a time.
+
+Points that lie on a node or on a domain boundary edge (to the barycentric tolerance
+``LOCATE_TOL``) are not inserted: there the Voronoi construction degenerates (d_I = 0, or the new
+cell is unbounded) and both coordinates have closed-form limits, which :func:`cavities` returns as
+fixed rows (see :class:`Fixed`).
+
+References
+----------
+A. Bowyer, "Computing Dirichlet tessellations", Comput. J. 24 (1981) 162-166.
+D. F. Watson, "Computing the n-dimensional Delaunay tessellation with application to Voronoi
+polytopes", Comput. J. 24 (1981) 167-172.
+E. Cueto, M. Doblaré, L. Gracia, Int. J. Numer. Meth. Engng 49 (2000) 519-546.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.sparse import coo_matrix, csr_matrix
+
+from nem.errors import InputError
+from nem.geometry.alpha_shape import AlphaShape
+from nem.geometry.delaunay import circumcircles, oriented, signed_areas, triangulate
+
+# Barycentric tolerance: a point with λ_k >= -LOCATE_TOL is in the triangle, one with
+# λ_k >= 1 - LOCATE_TOL is on node k, one with λ_k <= LOCATE_TOL is on the edge opposite k.
+# Quadrature points built from node coordinates are within ~1e-15 of where they should be; the
+# coordinates' gradients lose about eps / distance relative accuracy next to a boundary edge.
+LOCATE_TOL = 1e-10
+
+# A triangle is in the cavity of x when |x - c_T|² - R_T² < -INCIRCLE_RTOL R_T². A triangle whose
+# circle passes through x (co-circular points, regular grids) contributes zero either way; the
+# margin makes the decision robust to round-off, and an excluded near-circle triangle moves the
+# coordinates by O(INCIRCLE_RTOL) only.
+INCIRCLE_RTOL = 1e-12
+
+
+@dataclass(frozen=True)
+class _Mesh:
+    """The triangles a cavity may grow through (all Delaunay triangles, or the kept ones)."""
+
+    nodes: np.ndarray  # (n, 2)
+    triangles: np.ndarray  # (m, 3) counter-clockwise
+    neighbours: np.ndarray  # (m, 3) across the edge opposite vertex k, -1 on the boundary
+    centres: np.ndarray  # (m, 2) circumcentres
+    radius2: np.ndarray  # (m,) squared circumradii
+    delaunay: object  # scipy.spatial.Delaunay of all nodes
+    kept_index: np.ndarray | None  # Delaunay simplex -> index in `triangles`, None: identity
+    domain_name: str
+
+
+@dataclass(frozen=True)
+class Cavities:
+    """Bowyer–Watson cavities of the inserted points, and the fixed rows of the others.
+
+    Attributes
+    ----------
+    point : numpy.ndarray, shape (M,)
+        Point index of each (point, cavity triangle) pair.
+    vertices : numpy.ndarray, shape (M, 3)
+        Node indices of the cavity triangle, counter-clockwise.
+    rel : numpy.ndarray, shape (M, 3, 2)
+        Vertex coordinates relative to the point, x_I - x.
+    centre : numpy.ndarray, shape (M, 2)
+        Circumcentre of the cavity triangle relative to the point, c_T - x.
+    inner : numpy.ndarray, shape (M, 3), bool
+        Whether the triangle across the edge opposite vertex k is in the cavity too. The others,
+        ``~inner`` in row-major order, are the B cavity boundary edges p -> q (counter-clockwise
+        around x), p = vertex k+1, q = vertex k+2.
+    a, b : numpy.ndarray, shape (B, 2)
+        x_p - x and x_q - x of each cavity boundary edge.
+    w : numpy.ndarray, shape (B, 2)
+        Circumcentre of (x, x_p, x_q) relative to x: the new Voronoi vertex on that edge.
+    fixed : Fixed
+        Rows of the points that were not inserted (on a node or a domain boundary edge).
+    """
+
+    point: np.ndarray
+    vertices: np.ndarray
+    rel: np.ndarray
+    centre: np.ndarray
+    inner: np.ndarray
+    a: np.ndarray
+    b: np.ndarray
+    w: np.ndarray
+    fixed: Fixed
+
+    def on_edges(self, values: np.ndarray) -> np.ndarray:
+        """Spread per-boundary-edge `values` (B, ...) to a dense (M, 3, ...) array, 0 inside."""
+        out = np.zeros(self.inner.shape + values.shape[1:])
+        out[~self.inner] = values
+        return out
+
+    def at_vertices(self, at_p: np.ndarray, at_q: np.ndarray) -> np.ndarray:
+        """Sum boundary-edge contributions at their ends onto the vertices, shape (M, 3, ...).
+
+        Vertex j is p of the edge opposite j+2 and q of the edge opposite j+1.
+        """
+        return self.on_edges(at_p)[:, [2, 0, 1]] + self.on_edges(at_q)[:, [1, 2, 0]]
+
+    def triplets(self, weight: np.ndarray, grad: np.ndarray):
+        """(rows, cols, weight, grad) of per-vertex contributions, the fixed rows appended."""
+        f = self.fixed
+        return (
+            np.concatenate([np.repeat(self.point, 3), f.rows]),
+            np.concatenate([self.vertices.ravel(), f.cols]),
+            np.concatenate([weight.ravel(), f.values]),
+            np.concatenate([grad.reshape(-1, 2), f.grad]),
+        )
+
+
+@dataclass(frozen=True)
+class Fixed:
+    """Final shape-function entries of points on a node or on a domain boundary edge.
+
+    On node I: φ = δ_I (Kronecker) and ∇φ = the area-weighted mean over the kept triangles around
+    I of the linear (P1) gradients, a recovered gradient that is exact for linear fields.
+    On a boundary edge of triangle T: φ = the barycentric coordinates of T, which are the
+    natural-neighbour limit there (linear along the edge, zero for every other node), and ∇φ =
+    the P1 gradient of T, whose tangential part is the exact derivative along the edge.
+
+    Attributes
+    ----------
+    rows, cols : numpy.ndarray, shape (k,)
+        Point and node index of each entry (duplicates are summed).
+    values : numpy.ndarray, shape (k,)
+    grad : numpy.ndarray, shape (k, 2)
+    """
+
+    rows: np.ndarray
+    cols: np.ndarray
+    values: np.ndarray
+    grad: np.ndarray
+
+
+def cavities(nodes, points, domain: AlphaShape | None) -> tuple[Cavities, int]:
+    """Locate `points` and grow their Bowyer–Watson cavities.
+
+    Parameters
+    ----------
+    nodes : array_like, shape (n, 2)
+    points : array_like, shape (N, 2)
+    domain : AlphaShape or None
+        Restrict the cavities to the kept triangles; None: the full Delaunay triangulation.
+
+    Returns
+    -------
+    cavities : Cavities
+    n_nodes : int
+
+    Raises
+    ------
+    InputError
+        Bad nodes or points, nodes that differ from ``domain.nodes``, or a point outside the
+        domain (the message names the first such point and its coordinates).
+    """
+    mesh = _mesh(nodes, domain)
+    x = np.asarray(points, dtype=float)
+    if x.ndim != 2 or x.shape[1] != 2:
+        raise InputError(f"points must have shape (N, 2) as (r, z) pairs, got shape {x.shape}")
+    bad = ~np.isfinite(x).all(axis=1)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise InputError(f"point {i} is not finite: (r, z) = {tuple(x[i])}")
+
+    # Consecutive points close together make qhull's walking point location (and every gather
+    # below) local: a serpentine sweep of a coarse grid, undone through `order` at the end.
+    order = _spatial_order(x)
+    xs = x[order]
+    t0 = _locate(mesh, xs)
+    outside = np.flatnonzero(t0 < 0)
+    if len(outside):
+        i = int(order[outside].min())
+        raise InputError(
+            f"point {i} at (r, z) = {tuple(x[i])} is outside {mesh.domain_name} "
+            f"({len(outside)} of {len(x)} points are outside)"
+        )
+    lam = _barycentric(mesh.nodes, mesh.triangles[t0], xs)
+    on_node = lam.max(axis=1) >= 1.0 - LOCATE_TOL
+    k_min = lam.argmin(axis=1)
+    on_edge = (
+        ~on_node
+        & (lam.min(axis=1) <= LOCATE_TOL)
+        & (mesh.neighbours[t0, k_min] < 0)
+    )
+    regular = np.flatnonzero(~(on_node | on_edge))
+    fixed = _fixed(mesh, t0, lam, np.flatnonzero(on_node), np.flatnonzero(on_edge), order)
+    return _grow(mesh, xs, regular, t0[regular], fixed, order), len(mesh.nodes)
+
+
+def _spatial_order(x: np.ndarray) -> np.ndarray:
+    """Permutation visiting the points cell by cell in a serpentine sweep of a grid."""
+    if len(x) < 2:
+        return np.arange(len(x))
+    lo = x.min(axis=0)
+    span = np.maximum(x.max(axis=0) - lo, np.finfo(float).tiny)
+    cells = max(1, int(np.sqrt(len(x) / 4.0)))
+    i, j = (np.minimum((cells * (x - lo) / span).astype(np.int64), cells - 1)).T
+    j = np.where(i % 2 == 0, j, cells - 1 - j)
+    return np.argsort(i * cells + j, kind="stable")
+
+
+def _mesh(nodes, domain: AlphaShape | None) -> _Mesh:
+    """Triangles, neighbours and circumcircles the cavities grow through."""
+    if domain is None:
+        tri = triangulate(nodes)
+        x = tri.points
+        triangles, neighbours = oriented(tri)
+        kept_index, name = None, "the convex hull of the nodes"
+    else:
+        x = np.asarray(nodes, dtype=float)
+        if x.shape != domain.nodes.shape or not np.array_equal(x, domain.nodes):
+            raise InputError(
+                f"nodes (shape {x.shape}) differ from the nodes of the α-shape domain "
+                f"(shape {domain.nodes.shape}); build the α-shape from these nodes"
+            )
+        tri, triangles, neighbours = domain.delaunay, domain.triangles, domain.neighbours
+        kept_index, name = domain.kept_index, f"the α-shape (alpha={domain.alpha})"
+    centres, radius2 = circumcircles(x, triangles)
+    return _Mesh(x, triangles, neighbours, centres, radius2, tri, kept_index, name)
+
+
+def _barycentric(nodes: np.ndarray, triangles: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Barycentric coordinates λ_k = A(x, x_{k+1}, x_{k+2}) / A(x_0, x_1, x_2), shape (N, 3)."""
+    rel = nodes[triangles] - x[:, None, :]
+    cross = (
+        rel[:, [1, 2, 0], 0] * rel[:, [2, 0, 1], 1] - rel[:, [1, 2, 0], 1] * rel[:, [2, 0, 1], 0]
+    )
+    return cross / cross.sum(axis=1, keepdims=True)
+
+
+def _locate(mesh: _Mesh, x: np.ndarray) -> np.ndarray:
+    """Triangle of `mesh` containing each point (to LOCATE_TOL), -1 for a point outside."""
+    s = mesh.delaunay.find_simplex(x, tol=LOCATE_TOL)
+    if mesh.kept_index is None:
+        t = s
+    else:
+        t = np.where(s >= 0, mesh.kept_index[s], -1)
+        # A point on a boundary edge or node of the α-shape may be found in a dropped triangle
+        # on the far side: try the kept triangles across its edges, then those around its nodes.
+        lost = np.flatnonzero((t < 0) & (s >= 0))
+        if len(lost):
+            t[lost] = _recover(mesh, x[lost], s[lost])
+    return t
+
+
+def _recover(mesh: _Mesh, x: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Kept triangle containing points that lie in dropped Delaunay simplices s (or -1)."""
+    tri = mesh.delaunay
+    found = np.full(len(x), -1, dtype=np.intp)
+    for k in range(3):
+        nb = tri.neighbors[s, k]
+        cand = np.where(nb >= 0, mesh.kept_index[nb], -1)
+        todo = np.flatnonzero((found < 0) & (cand >= 0))
+        lam = _barycentric(mesh.nodes, mesh.triangles[cand[todo]], x[todo])
+        ok = lam.min(axis=1) >= -LOCATE_TOL
+        found[todo[ok]] = cand[todo[ok]]
+    todo = np.flatnonzero(found < 0)
+    if len(todo):
+        # any kept triangle around a node the point sits on
+        node_tri = np.full(len(mesh.nodes), -1, dtype=np.intp)
+        node_tri[mesh.triangles.ravel()] = np.repeat(np.arange(len(mesh.triangles)), 3)
+        verts = tri.simplices[s[todo]]
+        d2 = ((mesh.nodes[verts] - x[todo, None, :]) ** 2).sum(axis=2)
+        near = verts[np.arange(len(todo)), d2.argmin(axis=1)]
+        cand = node_tri[near]
+        ok = cand >= 0
+        lam = _barycentric(mesh.nodes, mesh.triangles[cand[ok]], x[todo[ok]])
+        hit = lam.max(axis=1) >= 1.0 - LOCATE_TOL
+        found[todo[ok][hit]] = cand[ok][hit]
+    return found
+
+
+def _p1_gradients(nodes: np.ndarray, triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Gradients of the linear (P1) basis on each triangle, shape (m, 3, 2), and the areas.
+
+    ∇λ_k = (x_{k+2} - x_{k+1})⊥ / (2A) = (z_{k+1} - z_{k+2}, r_{k+2} - r_{k+1}) / (2A).
+    """
+    p = nodes[triangles]
+    e = p[:, [2, 0, 1]] - p[:, [1, 2, 0]]  # x_{k+2} - x_{k+1}
+    area = signed_areas(nodes, triangles)
+    grad = np.stack([-e[..., 1], e[..., 0]], axis=-1) / (2.0 * area[:, None, None])
+    return grad, area
+
+
+def _node_gradients(mesh: _Mesh) -> tuple[csr_matrix, csr_matrix]:
+    """Recovered gradient at each node: area-weighted mean of the P1 gradients around it.
+
+    G[I, J] = Σ_{T∋I} A_T ∇λ_J^T / Σ_{T∋I} A_T, shape (n, n), for ∂/∂r and ∂/∂z.
+    """
+    grad, area = _p1_gradients(mesh.nodes, mesh.triangles)
+    n = len(mesh.nodes)
+    t = mesh.triangles
+    rows = np.repeat(t, 3, axis=1).ravel()  # (m, 9): I repeated for each J
+    cols = np.tile(t, (1, 3)).ravel()
+    weight = np.bincount(t.ravel(), np.repeat(area, 3), minlength=n)
+    out = []
+    for c in range(2):
+        data = (area[:, None, None] * np.broadcast_to(grad[:, None, :, c], (len(t), 3, 3)))
+        g = coo_matrix((data.ravel(), (rows, cols)), shape=(n, n)).tocsr()
+        # orphan nodes have no triangle and never get here (they are outside the domain)
+        g = csr_matrix(g.multiply(1.0 / np.where(weight > 0, weight, 1.0)[:, None]))
+        out.append(g)
+    return out[0], out[1]
+
+
+def _fixed(
+    mesh: _Mesh,
+    t0: np.ndarray,
+    lam: np.ndarray,
+    on_node: np.ndarray,
+    on_edge: np.ndarray,
+    order: np.ndarray,
+) -> Fixed:
+    """Rows of the points on a node (Kronecker δ) or on a boundary edge (P1 of the triangle)."""
+    rows, cols, values, grads = [], [], [], []
+    if len(on_node):
+        node = mesh.triangles[t0[on_node], lam[on_node].argmax(axis=1)]
+        rows.append(on_node)
+        cols.append(node)
+        values.append(np.ones(len(on_node)))
+        grads.append(np.zeros((len(on_node), 2)))
+        gr, gz = (g[node].tocoo() for g in _node_gradients(mesh))
+        # gr and gz come from one pattern, so their entries line up
+        rows.append(on_node[gr.row])
+        cols.append(gr.col)
+        values.append(np.zeros(gr.nnz))
+        grads.append(np.column_stack([gr.data, gz.data]))
+    if len(on_edge):
+        t = t0[on_edge]
+        grad, _ = _p1_gradients(mesh.nodes, mesh.triangles[t])
+        rows.append(np.repeat(on_edge, 3))
+        cols.append(mesh.triangles[t].ravel())
+        values.append(lam[on_edge].ravel())
+        grads.append(grad.reshape(-1, 2))
+    if not rows:
+        return Fixed(np.zeros(0, np.intp), np.zeros(0, np.intp), np.zeros(0), np.zeros((0, 2)))
+    return Fixed(
+        order[np.concatenate(rows)],
+        np.concatenate(cols),
+        np.concatenate(values),
+        np.concatenate(grads),
+    )
+
+
+def _member(keys: np.ndarray, sorted_ref: np.ndarray) -> np.ndarray:
+    """Whether each key occurs in the sorted array `sorted_ref`."""
+    if len(sorted_ref) == 0:
+        return np.zeros(len(keys), dtype=bool)
+    i = np.minimum(np.searchsorted(sorted_ref, keys), len(sorted_ref) - 1)
+    return sorted_ref[i] == keys
+
+
+def _grow(
+    mesh: _Mesh, x: np.ndarray, idx: np.ndarray, t0: np.ndarray, fixed: Fixed, order: np.ndarray
+) -> Cavities:
+    """Breadth-first Bowyer–Watson cavities of the points x[idx], starting from triangles t0.
+
+    A triangle joins the cavity of x when x is strictly inside its circumcircle (margin
+    INCIRCLE_RTOL) and it shares an edge with a cavity triangle; the start triangle t0 always
+    belongs. In a breadth-first search the neighbours of layer k lie in layers k-1, k, k+1, so
+    a new key need only be checked against the last two layers.
+    """
+    nt = len(mesh.triangles)
+    fp, ft = np.arange(len(idx)), t0  # frontier: local point index, triangle
+    layer_keys = [np.zeros(0, np.int64), fp.astype(np.int64) * nt + ft]
+    pairs_p, pairs_t, inner = [], [], []
+    while len(fp):
+        nb = mesh.neighbours[ft]
+        nbs = np.where(nb >= 0, nb, 0)
+        d = x[idx[fp]][:, None, :] - mesh.centres[nbs]
+        r2 = mesh.radius2[nbs]
+        power = (d * d).sum(axis=2) - r2
+        inside = (nb >= 0) & ((power < -INCIRCLE_RTOL * r2) | (nbs == t0[fp][:, None]))
+        pairs_p.append(fp)
+        pairs_t.append(ft)
+        inner.append(inside)
+        keys = np.sort((fp[:, None].astype(np.int64) * nt + nbs)[inside])
+        fresh = np.ones(len(keys), dtype=bool)
+        fresh[1:] = keys[1:] != keys[:-1]
+        fresh &= ~(_member(keys, layer_keys[-1]) | _member(keys, layer_keys[-2]))
+        keys = keys[fresh]
+        layer_keys = [layer_keys[-1], keys]
+        fp, ft = np.divmod(keys, nt)
+    fp = np.concatenate(pairs_p)
+    ft = np.concatenate(pairs_t)
+    inner = np.concatenate(inner)
+    vertices = mesh.triangles[ft]
+    xp = x[idx[fp]]
+    rel = mesh.nodes[vertices] - xp[:, None, :]
+    edge_pair, edge_k = np.nonzero(~inner)
+    a = rel[edge_pair, (edge_k + 1) % 3]
+    b = rel[edge_pair, (edge_k + 2) % 3]
+    return Cavities(
+        point=order[idx[fp]],
+        vertices=vertices,
+        rel=rel,
+        centre=mesh.centres[ft] - xp,
+        inner=inner,
+        a=a,
+        b=b,
+        w=circumcentre_origin(a, b),
+        fixed=fixed,
+    )
+
+
+def cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """2-D cross product u × v = u_r v_z - u_z v_r over the last axis."""
+    return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+
+
+def perp(u: np.ndarray) -> np.ndarray:
+    """u rotated by +90°: (r, z) -> (-z, r)."""
+    return np.stack([-u[..., 1], u[..., 0]], axis=-1)
+
+
+def circumcentre_origin(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Circumcentre of the triangle (0, a, b): (|b|² a⊥ - |a|² b⊥) / (2 a × b), shape (k, 2)."""
+    aa = (a * a).sum(axis=-1)[..., None]
+    bb = (b * b).sum(axis=-1)[..., None]
+    return (bb * perp(a) - aa * perp(b)) / (2.0 * cross(a, b)[..., None])

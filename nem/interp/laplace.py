@@ -1,0 +1,70 @@
+"""Laplace (non-Sibsonian) natural-neighbour shape functions with exact gradients."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from nem.geometry.alpha_shape import AlphaShape
+from nem.interp._natural_neighbours import cavities, cross, perp
+from nem.interp.shape_functions import ShapeFunctions, normalised
+
+
+def laplace(nodes, points, domain: AlphaShape | None = None) -> ShapeFunctions:
+    """Laplace shape functions φ_I = (s_I / d_I) / Σ_J (s_J / d_J) and their gradients.
+
+    s_I is the length of the edge of the new Voronoi cell of x facing node I, d_I = |x_I - x|.
+    The new cell's vertices are the circumcentres u of (x, x_p, x_q) over the cavity boundary
+    edges p -> q; the edge facing I runs from u(prev, I) to u(I, next) along the bisector of x
+    and x_I, so with t_I = (x_I - x)⊥ / d_I and τ = (u - m_I)·t_I = (x_I - x) × (u - x) / d_I,
+
+        s_I = τ(I, next) - τ(prev, I).
+
+    Gradients differentiate the circumcentres: u moves along the bisector of pq, normal
+    n = (x_q - x_p)⊥, with ∂u/∂x = n ⊗ (u - x) / (n · (x_p - x)); hence
+    ∇τ = (u - x) (n · t_I) / (n · (x_p - x)) - t_I / 2 and ∇d_I = (x - x_I) / d_I.
+
+    Parameters
+    ----------
+    nodes : array_like, shape (n, 2)
+        Node coordinates (r, z); must be ``domain.nodes`` when a domain is given.
+    points : array_like, shape (N, 2)
+        Evaluation points, inside the convex hull (domain None) or the α-shape.
+    domain : AlphaShape, optional
+        Restrict natural neighbours to the kept triangles (α-NEM).
+
+    Returns
+    -------
+    ShapeFunctions
+        ``values``, ``dr``, ``dz`` as CSR (N, n); on nodes and domain boundary edges as for
+        :func:`~nem.interp.sibson.sibson`.
+
+    Raises
+    ------
+    InputError
+        Degenerate nodes, bad points, or a point outside the domain (named in the message).
+
+    References
+    ----------
+    V. V. Belikov, V. D. Ivanov, V. K. Kontorovich, S. A. Korytnik, A. Y. Semenov, Comput. Math.
+    Math. Phys. 37 (1997) 9-15.
+    N. Sukumar, B. Moran, A. Y. Semenov, V. V. Belikov, "Natural neighbour Galerkin methods",
+    Int. J. Numer. Meth. Engng 50 (2001) 1-27. doi:10.1002/1097-0207(20010110)50:1<1::AID-NME14>3.0.CO;2-P
+    """
+    cav, n_nodes = cavities(nodes, points, domain)
+    a, b, w = cav.a, cav.b, cav.w
+    aa = (a * a).sum(axis=1)[:, None]
+    bb = (b * b).sum(axis=1)[:, None]
+    ab = -cross(a, b)[:, None]  # n · (x_p - x) = n · (x_q - x)
+    ba = b - a
+    cross_aw = cross(a, w)[:, None]
+    cross_bw = cross(b, w)[:, None]
+    # weight τ / d and its gradient ∇τ / d + τ (x_I - x) / d³ at p (+) and q (-)
+    weight_p = cross_aw / aa
+    weight_q = -cross_bw / bb
+    grad_p = (w * ((a * ba).sum(axis=1)[:, None] / ab) - 0.5 * perp(a)) / aa + cross_aw * a / aa**2
+    grad_q = -(
+        (w * ((b * ba).sum(axis=1)[:, None] / ab) - 0.5 * perp(b)) / bb + cross_bw * b / bb**2
+    )
+    weight = cav.at_vertices(weight_p[:, 0], weight_q[:, 0])
+    grad = cav.at_vertices(grad_p, grad_q)
+    return normalised((len(np.asarray(points)), n_nodes), *cav.triplets(weight, grad))
