@@ -105,7 +105,9 @@ def film_thickness(t: ArrayLike, h0: float, *, density: float, omega: float, vis
     return h0 / np.sqrt(1.0 + 4.0 * k * h0**2 * np.asarray(t, dtype=float))
 
 
-def gaussian_crossing_time(height: float, *, density: float, omega: float, viscosity: float) -> float:
+def gaussian_crossing_time(
+    height: float, *, density: float, omega: float, viscosity: float
+) -> float:
     """Time ≈ 0.882/(K H²) at which EBP characteristics of a Gaussian drop first cross."""
     k = density * omega**2 / (3.0 * viscosity)
     return 0.882 / (k * height**2)

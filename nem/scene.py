@@ -395,7 +395,7 @@ class NemOptions(_Section):
 
     interpolant: str = _field(_Choice(INTERPOLANTS), default="sibson")
     integration: str = _field(_Choice(INTEGRATIONS), default="scni")
-    gauss_order: int = _field(_Integer(1, 8), default=3)
+    gauss_order: int = _field(_Integer(1, 5), default=3)
     pressure: str = _field(_Choice(PRESSURES), default="node")
     alpha: float = _field(_Number(gt=0, le=100), default=1.5)
 

@@ -148,9 +148,7 @@ def alpha_shape(
     neighbours = np.where(nb >= 0, kept_index[nb], -1)
 
     t_b, k_b = np.nonzero(neighbours < 0)
-    boundary_edges = np.column_stack(
-        [triangles[t_b, (k_b + 1) % 3], triangles[t_b, (k_b + 2) % 3]]
-    )
+    boundary_edges = np.column_stack([triangles[t_b, (k_b + 1) % 3], triangles[t_b, (k_b + 2) % 3]])
     tol = BOUNDARY_RTOL * h
     plate = x[:, 1] <= tol
     axis = x[:, 0] <= tol

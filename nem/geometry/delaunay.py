@@ -45,7 +45,10 @@ def validate_nodes(nodes) -> np.ndarray:
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
         raise InputError(f"node {i} is not finite: (r, z) = {tuple(x[i])} ({bad.sum()} such nodes)")
-    for axis, name, rule in ((1, "z", "below the plate (z < 0)"), (0, "r", "behind the axis (r < 0)")):
+    for axis, name, rule in (
+        (1, "z", "below the plate (z < 0)"),
+        (0, "r", "behind the axis (r < 0)"),
+    ):
         bad = x[:, axis] < 0.0
         if bad.any():
             i = int(np.flatnonzero(bad)[0])

@@ -51,8 +51,9 @@ class _Mesh:
     nodes: np.ndarray  # (n, 2)
     triangles: np.ndarray  # (m, 3) counter-clockwise
     neighbours: np.ndarray  # (m, 3) across the edge opposite vertex k, -1 on the boundary
-    centres: np.ndarray  # (m, 2) circumcentres
-    radius2: np.ndarray  # (m,) squared circumradii
+    centre_r: np.ndarray  # (m,) circumcentres
+    centre_z: np.ndarray
+    inside2: np.ndarray  # (m,) (1 - INCIRCLE_RTOL) R_T²: x is in the cavity when |x - c_T|² < it
     delaunay: object  # scipy.spatial.Delaunay of all nodes
     kept_index: np.ndarray | None  # Delaunay simplex -> index in `triangles`, None: identity
     domain_name: str
@@ -62,59 +63,65 @@ class _Mesh:
 class Cavities:
     """Bowyer–Watson cavities of the inserted points, and the fixed rows of the others.
 
+    Coordinates are relative to the inserted point x and stored by component (r, z).
+
     Attributes
     ----------
     point : numpy.ndarray, shape (M,)
         Point index of each (point, cavity triangle) pair.
     vertices : numpy.ndarray, shape (M, 3)
         Node indices of the cavity triangle, counter-clockwise.
-    rel : numpy.ndarray, shape (M, 3, 2)
-        Vertex coordinates relative to the point, x_I - x.
-    centre : numpy.ndarray, shape (M, 2)
-        Circumcentre of the cavity triangle relative to the point, c_T - x.
+    rel_r, rel_z : numpy.ndarray, shape (M, 3)
+        x_I - x for the three vertices.
+    centre_r, centre_z : numpy.ndarray, shape (M,)
+        c_T - x, the circumcentre of the cavity triangle.
     inner : numpy.ndarray, shape (M, 3), bool
         Whether the triangle across the edge opposite vertex k is in the cavity too. The others,
         ``~inner`` in row-major order, are the B cavity boundary edges p -> q (counter-clockwise
         around x), p = vertex k+1, q = vertex k+2.
-    a, b : numpy.ndarray, shape (B, 2)
-        x_p - x and x_q - x of each cavity boundary edge.
-    w : numpy.ndarray, shape (B, 2)
-        Circumcentre of (x, x_p, x_q) relative to x: the new Voronoi vertex on that edge.
+    slots : numpy.ndarray, shape (2 B,)
+        Flat index (3 pair + vertex) of p, then of q, of each boundary edge.
+    a_r, a_z, b_r, b_z : numpy.ndarray, shape (B,)
+        x_p - x and x_q - x.
+    w_r, w_z : numpy.ndarray, shape (B,)
+        Circumcentre of (x, x_p, x_q) minus x: the new Voronoi vertex on that edge.
     fixed : Fixed
         Rows of the points that were not inserted (on a node or a domain boundary edge).
     """
 
     point: np.ndarray
     vertices: np.ndarray
-    rel: np.ndarray
-    centre: np.ndarray
+    rel_r: np.ndarray
+    rel_z: np.ndarray
+    centre_r: np.ndarray
+    centre_z: np.ndarray
     inner: np.ndarray
-    a: np.ndarray
-    b: np.ndarray
-    w: np.ndarray
+    slots: np.ndarray
+    a_r: np.ndarray
+    a_z: np.ndarray
+    b_r: np.ndarray
+    b_z: np.ndarray
+    w_r: np.ndarray
+    w_z: np.ndarray
     fixed: Fixed
 
-    def on_edges(self, values: np.ndarray) -> np.ndarray:
-        """Spread per-boundary-edge `values` (B, ...) to a dense (M, 3, ...) array, 0 inside."""
-        out = np.zeros(self.inner.shape + values.shape[1:])
-        out[~self.inner] = values
-        return out
-
     def at_vertices(self, at_p: np.ndarray, at_q: np.ndarray) -> np.ndarray:
-        """Sum boundary-edge contributions at their ends onto the vertices, shape (M, 3, ...).
+        """Sum boundary-edge contributions (B,) at their ends p, q onto the vertices, (M, 3)."""
+        total = np.bincount(self.slots, np.concatenate([at_p, at_q]), minlength=self.inner.size)
+        return total.reshape(self.inner.shape)
 
-        Vertex j is p of the edge opposite j+2 and q of the edge opposite j+1.
+    def triplets(self, weight: np.ndarray, grad_r: np.ndarray, grad_z: np.ndarray):
+        """Per-vertex contributions (M, 3) as flat (rows, cols, weight, grad_r, grad_z).
+
+        The fixed rows are appended (with their final values and gradients).
         """
-        return self.on_edges(at_p)[:, [2, 0, 1]] + self.on_edges(at_q)[:, [1, 2, 0]]
-
-    def triplets(self, weight: np.ndarray, grad: np.ndarray):
-        """(rows, cols, weight, grad) of per-vertex contributions, the fixed rows appended."""
         f = self.fixed
         return (
             np.concatenate([np.repeat(self.point, 3), f.rows]),
             np.concatenate([self.vertices.ravel(), f.cols]),
             np.concatenate([weight.ravel(), f.values]),
-            np.concatenate([grad.reshape(-1, 2), f.grad]),
+            np.concatenate([grad_r.ravel(), f.grad[:, 0]]),
+            np.concatenate([grad_z.ravel(), f.grad[:, 1]]),
         )
 
 
@@ -172,29 +179,25 @@ def cavities(nodes, points, domain: AlphaShape | None) -> tuple[Cavities, int]:
         i = int(np.flatnonzero(bad)[0])
         raise InputError(f"point {i} is not finite: (r, z) = {tuple(x[i])}")
 
-    # Consecutive points close together make qhull's walking point location (and every gather
-    # below) local: a serpentine sweep of a coarse grid, undone through `order` at the end.
+    # Consecutive points close together make qhull's walking point location local: locate in a
+    # serpentine sweep of a coarse grid, then put the triangles back in the points' order.
     order = _spatial_order(x)
-    xs = x[order]
-    t0 = _locate(mesh, xs)
+    t0 = np.empty(len(x), dtype=np.intp)
+    t0[order] = _locate(mesh, x[order])
     outside = np.flatnonzero(t0 < 0)
     if len(outside):
-        i = int(order[outside].min())
+        i = int(outside[0])
         raise InputError(
             f"point {i} at (r, z) = {tuple(x[i])} is outside {mesh.domain_name} "
             f"({len(outside)} of {len(x)} points are outside)"
         )
-    lam = _barycentric(mesh.nodes, mesh.triangles[t0], xs)
+    lam = _barycentric(mesh.nodes, mesh.triangles[t0], x)
     on_node = lam.max(axis=1) >= 1.0 - LOCATE_TOL
     k_min = lam.argmin(axis=1)
-    on_edge = (
-        ~on_node
-        & (lam.min(axis=1) <= LOCATE_TOL)
-        & (mesh.neighbours[t0, k_min] < 0)
-    )
+    on_edge = ~on_node & (lam.min(axis=1) <= LOCATE_TOL) & (mesh.neighbours[t0, k_min] < 0)
     regular = np.flatnonzero(~(on_node | on_edge))
-    fixed = _fixed(mesh, t0, lam, np.flatnonzero(on_node), np.flatnonzero(on_edge), order)
-    return _grow(mesh, xs, regular, t0[regular], fixed, order), len(mesh.nodes)
+    fixed = _fixed(mesh, t0, lam, np.flatnonzero(on_node), np.flatnonzero(on_edge))
+    return _grow(mesh, x, regular, t0[regular], fixed), len(mesh.nodes)
 
 
 def _spatial_order(x: np.ndarray) -> np.ndarray:
@@ -226,7 +229,17 @@ def _mesh(nodes, domain: AlphaShape | None) -> _Mesh:
         tri, triangles, neighbours = domain.delaunay, domain.triangles, domain.neighbours
         kept_index, name = domain.kept_index, f"the α-shape (alpha={domain.alpha})"
     centres, radius2 = circumcircles(x, triangles)
-    return _Mesh(x, triangles, neighbours, centres, radius2, tri, kept_index, name)
+    return _Mesh(
+        x,
+        triangles,
+        neighbours,
+        centres[:, 0].copy(),
+        centres[:, 1].copy(),
+        (1.0 - INCIRCLE_RTOL) * radius2,
+        tri,
+        kept_index,
+        name,
+    )
 
 
 def _barycentric(nodes: np.ndarray, triangles: np.ndarray, x: np.ndarray) -> np.ndarray:
@@ -305,7 +318,7 @@ def _node_gradients(mesh: _Mesh) -> tuple[csr_matrix, csr_matrix]:
     weight = np.bincount(t.ravel(), np.repeat(area, 3), minlength=n)
     out = []
     for c in range(2):
-        data = (area[:, None, None] * np.broadcast_to(grad[:, None, :, c], (len(t), 3, 3)))
+        data = area[:, None, None] * np.broadcast_to(grad[:, None, :, c], (len(t), 3, 3))
         g = coo_matrix((data.ravel(), (rows, cols)), shape=(n, n)).tocsr()
         # orphan nodes have no triangle and never get here (they are outside the domain)
         g = csr_matrix(g.multiply(1.0 / np.where(weight > 0, weight, 1.0)[:, None]))
@@ -319,7 +332,6 @@ def _fixed(
     lam: np.ndarray,
     on_node: np.ndarray,
     on_edge: np.ndarray,
-    order: np.ndarray,
 ) -> Fixed:
     """Rows of the points on a node (Kronecker δ) or on a boundary edge (P1 of the triangle)."""
     rows, cols, values, grads = [], [], [], []
@@ -345,7 +357,7 @@ def _fixed(
     if not rows:
         return Fixed(np.zeros(0, np.intp), np.zeros(0, np.intp), np.zeros(0), np.zeros((0, 2)))
     return Fixed(
-        order[np.concatenate(rows)],
+        np.concatenate(rows),
         np.concatenate(cols),
         np.concatenate(values),
         np.concatenate(grads),
@@ -360,29 +372,27 @@ def _member(keys: np.ndarray, sorted_ref: np.ndarray) -> np.ndarray:
     return sorted_ref[i] == keys
 
 
-def _grow(
-    mesh: _Mesh, x: np.ndarray, idx: np.ndarray, t0: np.ndarray, fixed: Fixed, order: np.ndarray
-) -> Cavities:
+def _grow(mesh: _Mesh, x: np.ndarray, idx: np.ndarray, t0: np.ndarray, fixed: Fixed) -> Cavities:
     """Breadth-first Bowyer–Watson cavities of the points x[idx], starting from triangles t0.
 
     A triangle joins the cavity of x when x is strictly inside its circumcircle (margin
     INCIRCLE_RTOL) and it shares an edge with a cavity triangle; the start triangle t0 always
     belongs. In a breadth-first search the neighbours of layer k lie in layers k-1, k, k+1, so
-    a new key need only be checked against the last two layers.
+    a new (point, triangle) key need only be checked against the last two layers.
     """
     nt = len(mesh.triangles)
-    fp, ft = np.arange(len(idx)), t0  # frontier: local point index, triangle
+    x_r, x_z = x[:, 0], x[:, 1]
+    start = np.full(len(x), -1, dtype=np.intp)
+    start[idx] = t0
+    fp, ft = idx, t0  # frontier: point, triangle
     layer_keys = [np.zeros(0, np.int64), fp.astype(np.int64) * nt + ft]
-    pairs_p, pairs_t, inner = [], [], []
+    pair_keys, inner = [layer_keys[-1]], []
     while len(fp):
         nb = mesh.neighbours[ft]
         nbs = np.where(nb >= 0, nb, 0)
-        d = x[idx[fp]][:, None, :] - mesh.centres[nbs]
-        r2 = mesh.radius2[nbs]
-        power = (d * d).sum(axis=2) - r2
-        inside = (nb >= 0) & ((power < -INCIRCLE_RTOL * r2) | (nbs == t0[fp][:, None]))
-        pairs_p.append(fp)
-        pairs_t.append(ft)
+        dr = x_r[fp][:, None] - mesh.centre_r[nbs]
+        dz = x_z[fp][:, None] - mesh.centre_z[nbs]
+        inside = (nb >= 0) & ((dr * dr + dz * dz < mesh.inside2[nbs]) | (nbs == start[fp][:, None]))
         inner.append(inside)
         keys = np.sort((fp[:, None].astype(np.int64) * nt + nbs)[inside])
         fresh = np.ones(len(keys), dtype=bool)
@@ -390,41 +400,46 @@ def _grow(
         fresh &= ~(_member(keys, layer_keys[-1]) | _member(keys, layer_keys[-2]))
         keys = keys[fresh]
         layer_keys = [layer_keys[-1], keys]
+        pair_keys.append(keys)
         fp, ft = np.divmod(keys, nt)
-    fp = np.concatenate(pairs_p)
-    ft = np.concatenate(pairs_t)
-    inner = np.concatenate(inner)
+    # group the pairs by point: each layer is sorted, so this merges a few sorted runs
+    keys = np.concatenate(pair_keys)
+    by_point = np.argsort(keys, kind="stable")
+    fp, ft = np.divmod(keys[by_point], nt)
+    inner = np.concatenate(inner)[by_point]
     vertices = mesh.triangles[ft]
-    xp = x[idx[fp]]
-    rel = mesh.nodes[vertices] - xp[:, None, :]
-    edge_pair, edge_k = np.nonzero(~inner)
-    a = rel[edge_pair, (edge_k + 1) % 3]
-    b = rel[edge_pair, (edge_k + 2) % 3]
+    rel_r = mesh.nodes[vertices, 0] - x_r[fp][:, None]
+    rel_z = mesh.nodes[vertices, 1] - x_z[fp][:, None]
+    pair, k = np.nonzero(~inner)
+    slot_p = 3 * pair + (k + 1) % 3
+    slot_q = 3 * pair + (k + 2) % 3
+    a_r, a_z = rel_r.ravel()[slot_p], rel_z.ravel()[slot_p]
+    b_r, b_z = rel_r.ravel()[slot_q], rel_z.ravel()[slot_q]
+    w_r, w_z = circumcentre_origin(a_r, a_z, b_r, b_z)
     return Cavities(
-        point=order[idx[fp]],
+        point=fp,
         vertices=vertices,
-        rel=rel,
-        centre=mesh.centres[ft] - xp,
+        rel_r=rel_r,
+        rel_z=rel_z,
+        centre_r=mesh.centre_r[ft] - x_r[fp],
+        centre_z=mesh.centre_z[ft] - x_z[fp],
         inner=inner,
-        a=a,
-        b=b,
-        w=circumcentre_origin(a, b),
+        slots=np.concatenate([slot_p, slot_q]),
+        a_r=a_r,
+        a_z=a_z,
+        b_r=b_r,
+        b_z=b_z,
+        w_r=w_r,
+        w_z=w_z,
         fixed=fixed,
     )
 
 
-def cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """2-D cross product u × v = u_r v_z - u_z v_r over the last axis."""
-    return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
-
-
-def perp(u: np.ndarray) -> np.ndarray:
-    """u rotated by +90°: (r, z) -> (-z, r)."""
-    return np.stack([-u[..., 1], u[..., 0]], axis=-1)
-
-
-def circumcentre_origin(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Circumcentre of the triangle (0, a, b): (|b|² a⊥ - |a|² b⊥) / (2 a × b), shape (k, 2)."""
-    aa = (a * a).sum(axis=-1)[..., None]
-    bb = (b * b).sum(axis=-1)[..., None]
-    return (bb * perp(a) - aa * perp(b)) / (2.0 * cross(a, b)[..., None])
+def circumcentre_origin(
+    a_r: np.ndarray, a_z: np.ndarray, b_r: np.ndarray, b_z: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Circumcentre of the triangle (0, a, b): (|b|² a⊥ - |a|² b⊥) / (2 a × b), a⊥ = (-a_z, a_r)."""
+    aa = a_r * a_r + a_z * a_z
+    bb = b_r * b_r + b_z * b_z
+    d = 2.0 * (a_r * b_z - a_z * b_r)
+    return (aa * b_z - bb * a_z) / d, (bb * a_r - aa * b_r) / d

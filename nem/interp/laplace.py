@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from nem.geometry.alpha_shape import AlphaShape
-from nem.interp._natural_neighbours import cavities, cross, perp
+from nem.interp._natural_neighbours import cavities
 from nem.interp.shape_functions import ShapeFunctions, normalised
 
 
@@ -51,20 +51,23 @@ def laplace(nodes, points, domain: AlphaShape | None = None) -> ShapeFunctions:
     Int. J. Numer. Meth. Engng 50 (2001) 1-27. doi:10.1002/1097-0207(20010110)50:1<1::AID-NME14>3.0.CO;2-P
     """
     cav, n_nodes = cavities(nodes, points, domain)
-    a, b, w = cav.a, cav.b, cav.w
-    aa = (a * a).sum(axis=1)[:, None]
-    bb = (b * b).sum(axis=1)[:, None]
-    ab = -cross(a, b)[:, None]  # n · (x_p - x) = n · (x_q - x)
-    ba = b - a
-    cross_aw = cross(a, w)[:, None]
-    cross_bw = cross(b, w)[:, None]
-    # weight τ / d and its gradient ∇τ / d + τ (x_I - x) / d³ at p (+) and q (-)
-    weight_p = cross_aw / aa
-    weight_q = -cross_bw / bb
-    grad_p = (w * ((a * ba).sum(axis=1)[:, None] / ab) - 0.5 * perp(a)) / aa + cross_aw * a / aa**2
-    grad_q = -(
-        (w * ((b * ba).sum(axis=1)[:, None] / ab) - 0.5 * perp(b)) / bb + cross_bw * b / bb**2
+    a_r, a_z, b_r, b_z, w_r, w_z = cav.a_r, cav.a_z, cav.b_r, cav.b_z, cav.w_r, cav.w_z
+    aa = a_r * a_r + a_z * a_z
+    bb = b_r * b_r + b_z * b_z
+    n_dot = a_z * b_r - a_r * b_z  # n · (x_p - x) = n · (x_q - x), n = (x_q - x_p)⊥
+    t_p = (a_r * (b_r - a_r) + a_z * (b_z - a_z)) / n_dot  # d_p (n · t_p) / (n · (x_p - x))
+    t_q = (b_r * (b_r - a_r) + b_z * (b_z - a_z)) / n_dot
+    cross_p = a_r * w_z - a_z * w_r  # d_p τ_p
+    cross_q = b_r * w_z - b_z * w_r
+    # weight τ / d at p (+) and q (-), gradient ∇τ / d + τ (x_I - x) / d³
+    weight = cav.at_vertices(cross_p / aa, -cross_q / bb)
+    grad_r = cav.at_vertices(
+        (w_r * t_p + 0.5 * a_z) / aa + cross_p * a_r / aa**2,
+        -((w_r * t_q + 0.5 * b_z) / bb + cross_q * b_r / bb**2),
     )
-    weight = cav.at_vertices(weight_p[:, 0], weight_q[:, 0])
-    grad = cav.at_vertices(grad_p, grad_q)
-    return normalised((len(np.asarray(points)), n_nodes), *cav.triplets(weight, grad))
+    grad_z = cav.at_vertices(
+        (w_z * t_p - 0.5 * a_r) / aa + cross_p * a_z / aa**2,
+        -((w_z * t_q - 0.5 * b_r) / bb + cross_q * b_z / bb**2),
+    )
+    shape = (len(np.asarray(points)), n_nodes)
+    return normalised(shape, *cav.triplets(weight, grad_r, grad_z))

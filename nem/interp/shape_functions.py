@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.sparse import coo_matrix, csr_matrix
+from scipy.sparse import csr_matrix
 
 
 @dataclass(frozen=True, eq=False)
@@ -31,11 +31,12 @@ def normalised(
     rows: np.ndarray,
     cols: np.ndarray,
     weight: np.ndarray,
-    grad: np.ndarray,
+    grad_r: np.ndarray,
+    grad_z: np.ndarray,
 ) -> ShapeFunctions:
     """Shape functions φ_I = w_I / W and their gradients from raw weights w_I and ∇w_I.
 
-    Duplicate (row, col) entries are summed first, then, with W = Σ_J w_J:
+    Duplicate (row, col) contributions are summed first, then, with W = Σ_J w_J:
     φ_I = w_I / W,  ∇φ_I = (∇w_I - φ_I ∇W) / W  (quotient rule).
 
     Parameters
@@ -45,21 +46,31 @@ def normalised(
         Point and node index of each contribution.
     weight : numpy.ndarray, shape (k,)
         Contribution to w_I (Sibson: stolen area; Laplace: s_I / d_I).
-    grad : numpy.ndarray, shape (k, 2)
-        Contribution to ∇w_I = (∂w_I/∂r, ∂w_I/∂z).
+    grad_r, grad_z : numpy.ndarray, shape (k,)
+        Contribution to ∂w_I/∂r and ∂w_I/∂z.
 
     Returns
     -------
     ShapeFunctions
+        With sorted column indices in every row.
     """
-    w, gr, gz = (coo_matrix((d, (rows, cols)), shape=shape).tocsr() for d in (weight, *grad.T))
-    row = np.repeat(np.arange(shape[0]), np.diff(w.indptr))
-    total = np.bincount(row, w.data, minlength=shape[0])[row]
-    phi = w.data / total
+    n_points, n_nodes = shape
+    key = rows.astype(np.int64) * n_nodes + cols
+    # contributions arrive grouped by point (rows), so a stable sort has little to do
+    order = np.argsort(key, kind="stable")
+    key = key[order]
+    first = np.ones(len(key), dtype=bool)
+    first[1:] = key[1:] != key[:-1]
+    entry = np.empty(len(key), dtype=np.intp)
+    entry[order] = np.cumsum(first) - 1
+    row, col = np.divmod(key[first], n_nodes)
+    indptr = np.zeros(n_points + 1, dtype=np.int64)
+    np.cumsum(np.bincount(row, minlength=n_points), out=indptr[1:])
+    w, gr, gz = (np.bincount(entry, d, minlength=len(row)) for d in (weight, grad_r, grad_z))
+    total = np.bincount(row, w, minlength=n_points)[row]
+    phi = w / total
     out = [phi]
     for g in (gr, gz):
-        g_total = np.bincount(row, g.data, minlength=shape[0])[row]
-        out.append((g.data - phi * g_total) / total)
-    return ShapeFunctions(
-        *(csr_matrix((d, w.indices.copy(), w.indptr.copy()), shape=shape) for d in out)
-    )
+        g_total = np.bincount(row, g, minlength=n_points)[row]
+        out.append((g - phi * g_total) / total)
+    return ShapeFunctions(*(csr_matrix((d, col.copy(), indptr.copy()), shape=shape) for d in out))

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from nem.geometry.alpha_shape import AlphaShape
-from nem.interp._natural_neighbours import cavities, cross
+from nem.interp._natural_neighbours import cavities
 from nem.interp.shape_functions import ShapeFunctions, normalised
 
 
@@ -61,14 +61,23 @@ def sibson(nodes, points, domain: AlphaShape | None = None) -> ShapeFunctions:
     Int. J. Numer. Meth. Engng 50 (2001) 1-27. doi:10.1002/1097-0207(20010110)50:1<1::AID-NME14>3.0.CO;2-P
     """
     cav, n_nodes = cavities(nodes, points, domain)
-    rel = cav.rel
-    mid = 0.5 * (rel[:, [1, 2, 0]] + rel[:, [2, 0, 1]])  # midpoint of the edge opposite k
-    mid[~cav.inner] = cav.w
-    area = 0.5 * cross(cav.centre[:, None, :] - 0.5 * rel, mid[:, [1, 2, 0]] - mid[:, [2, 0, 1]])
+    # P on the edge opposite vertex k: its midpoint, or the new Voronoi vertex on the boundary
+    p_r, p_z = (0.5 * (c[:, [1, 2, 0]] + c[:, [2, 0, 1]]) for c in (cav.rel_r, cav.rel_z))
+    p_r[~cav.inner] = cav.w_r
+    p_z[~cav.inner] = cav.w_z
+    # A_I^T = ½ (c_T - m_I) × (P_IK - P_IJ), P_IK on the edge opposite J = I+1, P_IJ opposite I+2
+    d_r = p_r[:, [1, 2, 0]] - p_r[:, [2, 0, 1]]
+    d_z = p_z[:, [1, 2, 0]] - p_z[:, [2, 0, 1]]
+    m_r = cav.centre_r[:, None] - 0.5 * cav.rel_r
+    m_z = cav.centre_z[:, None] - 0.5 * cav.rel_z
+    area = 0.5 * (m_r * d_z - m_z * d_r)
 
-    a, b, w = cav.a, cav.b, cav.w
-    # p sees the edge p -> q at the end of its new Voronoi edge, q at the start
-    grad_p = (cross(a, w) / (4.0 * (a * a).sum(axis=1)))[:, None] * (a + 2.0 * w)
-    grad_q = -(cross(b, w) / (4.0 * (b * b).sum(axis=1)))[:, None] * (b + 2.0 * w)
+    # ∇A_I piece from m_I to the vertex w: length τ times (midpoint - x), τ = (x_I - x) × w / d_I
+    a_r, a_z, b_r, b_z, w_r, w_z = cav.a_r, cav.a_z, cav.b_r, cav.b_z, cav.w_r, cav.w_z
+    # p sees the edge p -> q at the end of its new Voronoi edge (+), q at the start (-)
+    c_p = (a_r * w_z - a_z * w_r) / (4.0 * (a_r * a_r + a_z * a_z))
+    c_q = -(b_r * w_z - b_z * w_r) / (4.0 * (b_r * b_r + b_z * b_z))
+    grad_r = cav.at_vertices(c_p * (a_r + 2.0 * w_r), c_q * (b_r + 2.0 * w_r))
+    grad_z = cav.at_vertices(c_p * (a_z + 2.0 * w_z), c_q * (b_z + 2.0 * w_z))
     shape = (len(np.asarray(points)), n_nodes)
-    return normalised(shape, *cav.triplets(area, cav.at_vertices(grad_p, grad_q)))
+    return normalised(shape, *cav.triplets(area, grad_r, grad_z))

@@ -63,7 +63,6 @@ def viscous_matrix(
 
 
 def body_force_vector(rule: IntegrationRule, force_r: NDArray, force_z: NDArray) -> NDArray:
-    """Load ∫ f·w r dΩ (2n,) for a body force sampled at the points (f_r, f_z each (Q,))."""
-    return np.concatenate(
-        [rule.values.T @ (rule.weights * force_r), rule.values.T @ (rule.weights * force_z)]
-    )
+    """Load ∫ f·w r dΩ (2n,) for a body force sampled at ``rule.source_points``."""
+    phi_t, w = rule.source_values.T, rule.source_weights
+    return np.concatenate([phi_t @ (w * force_r), phi_t @ (w * force_z)])

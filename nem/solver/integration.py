@@ -30,7 +30,8 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from nem.solver.quadrature import segment_rule, triangle_areas, triangle_rule
+from nem.geometry.delaunay import signed_areas
+from nem.solver.quadrature import segment_rule, triangle_rule
 
 # shape(nodes, points, domain) -> object with CSR ``values``, ``dr``, ``dz`` (n_points × n_nodes)
 ShapeFunction = Callable
@@ -47,6 +48,11 @@ class IntegrationRule:
     grad_z: sp.csr_matrix
     hoop: sp.csr_matrix
     nodal: bool  # True when the integration points are the nodes themselves (SCNI)
+    # the rule for source terms ∫ f φ_J r dΩ: the same points for Gauss; for SCNI one point per
+    # median-dual piece (the nodal value f(x_I) W_I is too crude for f r = ρω² r²)
+    source_points: NDArray
+    source_weights: NDArray
+    source_values: sp.csr_matrix
 
 
 def gauss_rule(domain, shape: ShapeFunction, degree: int = 2) -> IntegrationRule:
@@ -54,10 +60,12 @@ def gauss_rule(domain, shape: ShapeFunction, degree: int = 2) -> IntegrationRule
     bary, w = triangle_rule(degree)
     nodes, tri = domain.nodes, domain.triangles
     points = np.einsum("qk,mkd->mqd", bary, nodes[tri]).reshape(-1, 2)
-    weights = (triangle_areas(nodes, tri)[:, None] * w[None, :]).ravel() * points[:, 0]
+    weights = (signed_areas(nodes, tri)[:, None] * w[None, :]).ravel() * points[:, 0]
     sf = shape(nodes, points, domain)
     hoop = sp.diags(1.0 / points[:, 0]) @ sf.values  # Gauss points lie strictly inside: r > 0
-    return IntegrationRule(points, weights, sf.values, sf.dr, sf.dz, hoop.tocsr(), nodal=False)
+    return IntegrationRule(
+        points, weights, sf.values, sf.dr, sf.dz, hoop.tocsr(), False, points, weights, sf.values
+    )
 
 
 @dataclass(frozen=True)
@@ -79,7 +87,7 @@ def median_dual_cells(domain) -> MedianDualCells:
     nodes, tri = domain.nodes, domain.triangles
     xy = nodes[tri]  # (m, 3, 2)
     g = xy.mean(axis=1)  # centroids
-    area = triangle_areas(nodes, tri)
+    area = signed_areas(nodes, tri)
     i, j = np.array([0, 1, 2]), np.array([1, 2, 0])
     mid = 0.5 * (xy[:, i] + xy[:, j])  # (m, 3, 2) midpoint of edge (i, j)
     # interior segments: edge midpoint -> centroid, between the cells of vertices i and j
@@ -122,7 +130,10 @@ def median_dual_cells(domain) -> MedianDualCells:
 
 
 def _area(p: NDArray, q: NDArray, s: NDArray) -> NDArray:
-    return 0.5 * np.abs((q[..., 0] - p[..., 0]) * (s[..., 1] - p[..., 1]) - (q[..., 1] - p[..., 1]) * (s[..., 0] - p[..., 0]))
+    return 0.5 * np.abs(
+        (q[..., 0] - p[..., 0]) * (s[..., 1] - p[..., 1])
+        - (q[..., 1] - p[..., 1]) * (s[..., 0] - p[..., 0])
+    )
 
 
 def scni_rule(domain, shape: ShapeFunction, *, segment_points: int = 2) -> IntegrationRule:
@@ -153,15 +164,27 @@ def scni_rule(domain, shape: ShapeFunction, *, segment_points: int = 2) -> Integ
         v = np.concatenate([val, -val[inner]])
         return sp.csr_matrix((v, (r, c)), shape=(n, len(cols))) @ seg_phi
 
-    area_phi = sp.csr_matrix(
-        (cells.piece_area, (cells.piece_node, np.arange(len(cells.piece_node)))),
-        shape=(n, len(cells.piece_node)),
-    ) @ piece_phi
+    area_phi = (
+        sp.csr_matrix(
+            (cells.piece_area, (cells.piece_node, np.arange(len(cells.piece_node)))),
+            shape=(n, len(cells.piece_node)),
+        )
+        @ piece_phi
+    )
     inv_w = sp.diags(1.0 / W)
     grad_z = inv_w @ flux(cells.seg_normal[:, 1])
     grad_r = inv_w @ (flux(cells.seg_normal[:, 0]) - area_phi)
     hoop = inv_w @ area_phi
     identity = sp.identity(n, format="csr")
     return IntegrationRule(
-        domain.nodes, W, identity, grad_r.tocsr(), grad_z.tocsr(), hoop.tocsr(), nodal=True
+        domain.nodes,
+        W,
+        identity,
+        grad_r.tocsr(),
+        grad_z.tocsr(),
+        hoop.tocsr(),
+        True,
+        cells.piece_centroid,
+        cells.piece_area * cells.piece_centroid[:, 0],
+        piece_phi.tocsr(),
     )

@@ -14,7 +14,8 @@ import scipy.sparse as sp
 
 from nem.solver.assembly import divergence_operator
 from nem.solver.integration import IntegrationRule, ShapeFunction
-from nem.solver.quadrature import segment_rule, triangle_areas
+from nem.geometry.delaunay import signed_areas
+from nem.solver.quadrature import segment_rule
 
 PRESSURES = ("node", "triangle")
 
@@ -41,7 +42,7 @@ def _node_divergence(rule: IntegrationRule) -> sp.csr_matrix:
 
 def _triangle_divergence(domain, shape: ShapeFunction, points_per_edge: int = 2) -> sp.csr_matrix:
     nodes, tri = domain.nodes, domain.triangles
-    m, n = len(tri), len(nodes)
+    m = len(tri)
     edges = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])  # ccw: domain left
     owner = np.tile(np.arange(m), 3)
     key = np.sort(edges, axis=1)
@@ -71,7 +72,7 @@ def _triangle_divergence(domain, shape: ShapeFunction, points_per_edge: int = 2)
 def _triangle_to_nodes(domain) -> sp.csr_matrix:
     """Area-weighted average of the triangle pressures around each node."""
     nodes, tri = domain.nodes, domain.triangles
-    area = np.abs(triangle_areas(nodes, tri))
+    area = np.abs(signed_areas(nodes, tri))
     m = sp.csr_matrix(
         (np.repeat(area, 3), (tri.ravel(), np.repeat(np.arange(len(tri)), 3))),
         shape=(len(nodes), len(tri)),

@@ -17,7 +17,8 @@ from numpy.typing import NDArray
 from nem.geometry import alpha_shape
 from nem.interp import laplace, sibson
 from nem.solver.integration import IntegrationRule, gauss_rule, scni_rule
-from nem.solver.quadrature import triangle_areas, triangle_rule
+from nem.geometry.delaunay import signed_areas
+from nem.solver.quadrature import node_volumes, triangle_rule, triangle_volumes
 from nem.solver.stokes import StokesSolution, solve_stokes, traction_vector
 
 SHAPE_FUNCTIONS = {"sibson": sibson, "laplace": laplace}
@@ -33,6 +34,7 @@ class NemMethod:
     pressure: str = "node"
     gauss_order: int = 2
     alpha: float = 1.5
+    stabilisation: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -76,8 +78,8 @@ def solve_on_nodes(
     domain = alpha_shape(nodes, method.alpha)
     shape = SHAPE_FUNCTIONS[method.interpolant]
     rule = integration_rule(domain, method)
-    q, n = len(rule.weights), len(nodes)
-    fr, fz = body_force(*rule.points.T) if body_force else (np.zeros(q), np.zeros(q))
+    q, n = len(rule.source_weights), len(nodes)
+    fr, fz = body_force(*rule.source_points.T) if body_force else (np.zeros(q), np.zeros(q))
     dofs, values = [], []
     for mask, comp, fld in dirichlet:
         idx = np.flatnonzero(mask)
@@ -108,6 +110,7 @@ def solve_on_nodes(
         closure=closure,
         load=load,
         pressure_mean_zero=pressure_mean_zero,
+        stabilisation=method.stabilisation,
     )
     return NodeSolution(sol, domain, rule, shape)
 
@@ -120,52 +123,43 @@ def errors(
     *,
     subtract_mean_pressure: bool = False,
 ) -> dict[str, float]:
-    """Relative r-weighted L2 (and H1-seminorm, L2 pressure) errors against an exact solution.
+    """Errors against an exact solution in L²(Ω; r dr dz) and the axisymmetric H¹ seminorm.
 
     Velocity norms use a degree-4 Gauss rule on the α-shape triangles with the NEM interpolant
-    evaluated there. The pressure error uses the pressure space's own nodes: the cell values
-    against p(x_I) with weights W_I (node pressure) or triangle centroids (triangle pressure).
+    evaluated there; the H¹ seminorm includes the hoop term ((v_r − v_r,ex)/r)². The pressure
+    error uses the pressure space's own points: node values against p(x_I) with the nodes' dual
+    volumes ∫ r dA (node pressure), or triangle values against p at the centroid (triangle).
     ``velocity_gradient(r, z) -> (∂v_r/∂r, ∂v_r/∂z, ∂v_z/∂r, ∂v_z/∂z)``.
     """
     domain, shape = result.domain, result.shape
     bary, w = triangle_rule(4)
     pts = np.einsum("qk,mkd->mqd", bary, domain.nodes[domain.triangles]).reshape(-1, 2)
-    wq = (np.abs(triangle_areas(domain.nodes, domain.triangles))[:, None] * w).ravel() * pts[:, 0]
+    wq = (np.abs(signed_areas(domain.nodes, domain.triangles))[:, None] * w).ravel() * pts[:, 0]
     sf = shape(domain.nodes, pts, domain)
     v = result.solution.velocity
     ex = np.stack(velocity(*pts.T), axis=1)
-    num = np.stack([sf.values @ v[:, 0], sf.values @ v[:, 1]], axis=1)
-    out = {"velocity_l2": _rel(wq, num - ex, ex)}
+    diff = np.stack([sf.values @ v[:, 0], sf.values @ v[:, 1]], axis=1) - ex
+    out = {"velocity_l2": _norm(wq, diff)}
     if velocity_gradient is not None:
         g_ex = np.stack(velocity_gradient(*pts.T), axis=1)
         g_num = np.stack(
             [sf.dr @ v[:, 0], sf.dz @ v[:, 0], sf.dr @ v[:, 1], sf.dz @ v[:, 1]], axis=1
         )
-        out["velocity_h1"] = _rel(wq, g_num - g_ex, g_ex)
+        hoop = diff[:, :1] / pts[:, :1]
+        out["velocity_h1"] = _norm(wq, np.hstack([g_num - g_ex, hoop]))
     if pressure is not None:
         p_num = result.solution.pressure
         if len(p_num) == len(domain.nodes):
-            xp, wp = domain.nodes, _node_weights(domain)
+            xp, wp = domain.nodes, node_volumes(domain.nodes, domain.triangles)
         else:
             tri = domain.triangles
-            xp = domain.nodes[tri].mean(axis=1)
-            wp = np.abs(triangle_areas(domain.nodes, tri)) * xp[:, 0]
-        p_ex = pressure(*xp.T)
-        diff = p_num - p_ex
+            xp, wp = domain.nodes[tri].mean(axis=1), triangle_volumes(domain.nodes, tri)
+        dp = p_num - pressure(*xp.T)
         if subtract_mean_pressure:
-            diff = diff - np.sum(wp * diff) / np.sum(wp)
-        out["pressure_l2"] = _rel(wp, diff[:, None], p_ex[:, None])
+            dp = dp - np.sum(wp * dp) / np.sum(wp)
+        out["pressure_l2"] = _norm(wp, dp[:, None])
     return out
 
 
-def _node_weights(domain) -> NDArray:
-    tri = domain.triangles
-    area = np.abs(triangle_areas(domain.nodes, tri))
-    rc = domain.nodes[tri][:, :, 0].mean(axis=1)
-    return np.bincount(tri.ravel(), np.repeat(area * rc / 3.0, 3), minlength=len(domain.nodes))
-
-
-def _rel(w: NDArray, diff: NDArray, ref: NDArray) -> float:
-    den = np.sqrt(np.sum(w[:, None] * ref**2))
-    num = np.sqrt(np.sum(w[:, None] * diff**2))
-    return float(num / den) if den > 0 else float(num)
+def _norm(w: NDArray, diff: NDArray) -> float:
+    return float(np.sqrt(np.sum(w[:, None] * diff**2)))

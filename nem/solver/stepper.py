@@ -75,7 +75,8 @@ class NemStepper:
         if len(self.domain.orphans):
             raise BlowUp(
                 f"α-shape left {len(self.domain.orphans)} node(s) outside the fluid "
-                f"(first: {int(self.domain.orphans[0])}); the film tore at α = {self.scene.nem.alpha}"
+                f"(first: {int(self.domain.orphans[0])}); "
+                f"the film tore at α = {self.scene.nem.alpha}"
             )
         t_geometry = time.perf_counter() - tic
         tic = time.perf_counter()
@@ -163,7 +164,7 @@ class NemStepper:
             a_flat = self.a.reshape(n, 9)
             a_points = (a_flat if rule.nodal else rule.values @ a_flat).reshape(-1, 3, 3)
         rho_w2 = s.fluid.density * s.fluid.omega**2
-        force = (rho_w2 * rule.points[:, 0], np.zeros(len(rule.points)))
+        force = (rho_w2 * rule.source_points[:, 0], np.zeros(len(rule.source_points)))
         dofs = [np.flatnonzero(self.on_plate), n + np.flatnonzero(self.on_plate)]
         dofs.append(np.flatnonzero(self.on_axis & ~self.on_plate))
         values = [np.zeros(len(d)) for d in dofs]
@@ -172,7 +173,9 @@ class NemStepper:
         if lateral.any():
             # the film of the current (computed) thickness at the lateral edge, as in the FEM
             h = float(self.nodes[self.on_lateral, 1].max())
-            film = exact.flat_film(h, eta=s.fluid.viscosity, density=s.fluid.density, omega=s.fluid.omega)
+            film = exact.flat_film(
+                h, eta=s.fluid.viscosity, density=s.fluid.density, omega=s.fluid.omega
+            )
             if s.geometry.lateral == "exact_velocity":
                 idx = np.flatnonzero(lateral)
                 vr, vz = film.velocity(*self.nodes[idx].T)

@@ -23,7 +23,7 @@ from nem.errors import BlowUp
 from nem.solver.assembly import body_force_vector, viscous_matrix
 from nem.solver.integration import IntegrationRule, ShapeFunction
 from nem.solver.pressure import divergence_matrix
-from nem.solver.quadrature import segment_rule, triangle_areas
+from nem.solver.quadrature import node_volumes, segment_rule, triangle_volumes
 
 
 @dataclass(frozen=True)
@@ -37,8 +37,9 @@ class StokesSolution:
 def traction_vector(nodes: NDArray, edges: NDArray, traction) -> NDArray:
     """Load ∮ t·w r dΓ (2n,) on boundary ``edges`` (b, 2), domain on the left of each edge.
 
-    ``traction(r, z, normal) -> (t_r, t_z)`` with ``normal`` of shape (2, ...) (n_r, n_z). The α-NEM shape functions are linear along boundary
-    edges (they depend only on the edge's two nodes), so the edge hat functions are exact here.
+    ``traction(r, z, normal) -> (t_r, t_z)``, ``normal`` of shape (2, ...) = (n_r, n_z). The
+    α-NEM shape functions are linear along boundary edges (they depend only on the edge's two
+    nodes), so the edge hat functions are exact here.
     """
     n = len(nodes)
     out = np.zeros(2 * n)
@@ -72,15 +73,18 @@ def solve_stokes(
     closure: str = "quadratic",
     load: NDArray | None = None,
     pressure_mean_zero: bool = False,
+    stabilisation: float = 0.0,
 ) -> StokesSolution:
     """Solve for nodal velocity and pressure.
 
     Parameters
     ----------
-    body_force : (f_r, f_z), each (Q,), sampled at ``rule.points``.
+    body_force : (f_r, f_z) sampled at ``rule.source_points``.
     fixed : (dofs, values), prescribed entries of [v_r (n), v_z (n)].
     load : extra right-hand side (2n,), e.g. from ``traction_vector``.
     pressure_mean_zero : add a multiplier fixing ∫ p r dΩ = 0 (all-Dirichlet problems).
+    stabilisation : δ of the pressure-jump term −(δ/η) Σ_e |e|² r_e [p]_e [q]_e over the
+        Delaunay edges joining two node pressures (node pressure only; 0 = none).
     """
     n = len(domain.nodes)
     tic = time.perf_counter()
@@ -103,11 +107,16 @@ def solve_stokes(
     rhs_p = g @ prescribed
     keep = np.flatnonzero(np.asarray(abs(g_f).sum(axis=1)).ravel() > 0.0)
     g_f, rhs_p = g_f[keep], rhs_p[keep]
-    blocks = [[k_ff, -g_f.T], [-g_f, None]]
+    c = None
+    if stabilisation > 0.0:
+        c = pressure_jump_matrix(domain, stabilisation / eta)[keep][:, keep]
+    blocks = [[k_ff, -g_f.T], [-g_f, -c if c is not None else None]]
     rhs = [rhs_v, rhs_p]
     if pressure_mean_zero:
-        mass = to_nodes_weights(rule, g.shape[0], pressure, domain)[keep]
-        blocks = [[k_ff, -g_f.T, None], [-g_f, None, mass[:, None]], [None, mass[None, :], None]]
+        mass = _pressure_volumes(pressure, domain)[keep]
+        blocks[1].append(mass[:, None])
+        blocks[0].append(None)
+        blocks.append([None, mass[None, :], None])
         rhs.append(np.zeros(1))
     system = sp.bmat(blocks, format="csc")
     tic = time.perf_counter()
@@ -132,14 +141,29 @@ def solve_stokes(
     return StokesSolution(np.stack([v[:n], v[n:]], axis=1), p, to_nodes @ p, info)
 
 
-def to_nodes_weights(rule: IntegrationRule, n_p: int, pressure: str, domain) -> NDArray:
-    """∫ ψ_c r dΩ for each pressure function (the multiplier row for a zero-mean pressure)."""
-    if pressure == "node" and rule.nodal:
-        return rule.weights.copy()
-    tri = domain.triangles
-    area = np.abs(triangle_areas(domain.nodes, tri))
-    r_c = domain.nodes[tri][:, :, 0].mean(axis=1)
+def pressure_jump_matrix(domain, weight: float) -> sp.csr_matrix:
+    """Σ_e weight |e|² r_e (e_I − e_J)(e_I − e_J)ᵀ over the edges of the kept triangles.
+
+    The interior-penalty pressure stabilisation of Burman & Hansbo (2006, CMAME 195:2881,
+    doi:10.1016/j.cma.2005.05.009) for pressures carried by the nodes: it damps the node-to-node
+    pressure (and velocity) oscillations that one pressure per node allows, and vanishes on a
+    constant pressure, so the patch test still passes exactly.
+    """
+    tri, x = domain.triangles, domain.nodes
+    edges = np.unique(
+        np.sort(np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]]), 1), axis=0
+    )
+    i, j = edges.T
+    w = weight * np.sum((x[i] - x[j]) ** 2, axis=1) * 0.5 * (x[i, 0] + x[j, 0])
+    n = len(x)
+    lap = sp.csr_matrix(
+        (np.concatenate([w, w, -w, -w]), (np.r_[i, j, i, j], np.r_[i, j, j, i])), shape=(n, n)
+    )
+    return lap
+
+
+def _pressure_volumes(pressure: str, domain) -> NDArray:
+    """∫ ψ_c r dΩ (lumped) of each pressure function: the row of the zero-mean multiplier."""
     if pressure == "triangle":
-        return area * r_c
-    per_node = np.bincount(tri.ravel(), np.repeat(area * r_c / 3.0, 3), minlength=n_p)
-    return per_node
+        return triangle_volumes(domain.nodes, domain.triangles)
+    return node_volumes(domain.nodes, domain.triangles)
