@@ -28,6 +28,7 @@ STUDIES = (
     "stability",
     "rheology",
     "paper_figures",
+    "performance",
 )
 
 
@@ -65,7 +66,9 @@ def main(argv: list[str] | None = None) -> int:
         "`figures.json` holds them by name.\n"
     )
     if failed:
-        header += f"\n**Studies that failed: {', '.join(failed)}** (tracebacks in their sections).\n"
+        header += (
+            f"\n**Studies that failed: {', '.join(failed)}** (tracebacks in their sections).\n"
+        )
     report.write(header)
     return 1 if failed else 0
 

@@ -137,9 +137,11 @@ def alpha_shape(
     keep = radius2 <= (alpha * h) ** 2
     if not keep.any():
         smallest = float(np.sqrt(radius2.min()) / h)
+        digits = 10.0 ** (3 - np.floor(np.log10(smallest)))
+        suggest = np.ceil(smallest * digits * (1 + 1e-12)) / digits  # 4 digits, rounded up
         raise InputError(
-            f"alpha={alpha} keeps no triangle (h={h:.4g}); the smallest circumradius is "
-            f"{smallest:.4g}·h, so alpha must be >= {smallest:.4g}"
+            f"alpha={alpha} keeps no triangle (h={h:.6g}); the smallest circumradius is "
+            f"{smallest:.6g}·h, so alpha must be at least that (e.g. alpha={suggest:.4g})"
         )
     kept_index = np.full(len(all_tri), -1, dtype=np.intp)
     kept_index[keep] = np.arange(keep.sum())

@@ -22,6 +22,11 @@ COINCIDENT_RTOL = 1e-9
 COLLINEAR_RTOL = 1e-10
 
 
+def fmt_point(p) -> str:
+    """(r, z) of a point for a message, every digit kept: (0.5, -1e-12)."""
+    return f"({float(p[0])!r}, {float(p[1])!r})"
+
+
 def validate_nodes(nodes) -> np.ndarray:
     """Return `nodes` as a float (n, 2) array or raise :class:`InputError` naming the bad node.
 
@@ -44,7 +49,9 @@ def validate_nodes(nodes) -> np.ndarray:
     bad = ~np.isfinite(x).all(axis=1)
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
-        raise InputError(f"node {i} is not finite: (r, z) = {tuple(x[i])} ({bad.sum()} such nodes)")
+        raise InputError(
+            f"node {i} is not finite: (r, z) = {fmt_point(x[i])} ({bad.sum()} such nodes)"
+        )
     for axis, name, rule in (
         (1, "z", "below the plate (z < 0)"),
         (0, "r", "behind the axis (r < 0)"),
@@ -53,7 +60,7 @@ def validate_nodes(nodes) -> np.ndarray:
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
             raise InputError(
-                f"node {i} is {rule}: (r, z) = {tuple(x[i])}; {name} must be >= 0 "
+                f"node {i} is {rule}: (r, z) = {fmt_point(x[i])}; {name} must be >= 0 "
                 f"({bad.sum()} such nodes)"
             )
     return x
@@ -79,7 +86,9 @@ def nodal_spacing(nodes: np.ndarray) -> float:
 def _nearest(nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Distance to, and index of, each node's nearest other node (cKDTree)."""
     dist, idx = cKDTree(nodes).query(nodes, k=2)
-    return dist[:, 1], idx[:, 1]
+    # with coincident nodes the query may list the node itself second
+    own = np.arange(len(nodes))
+    return dist[:, 1], np.where(idx[:, 0] == own, idx[:, 1], idx[:, 0])
 
 
 def triangulate(nodes) -> Delaunay:
@@ -113,7 +122,7 @@ def triangulate(nodes) -> Delaunay:
         i = int(np.flatnonzero(close)[0])
         j = int(idx[i])
         raise InputError(
-            f"nodes {min(i, j)} and {max(i, j)} coincide at (r, z) = {tuple(x[i])} "
+            f"nodes {min(i, j)} and {max(i, j)} coincide at (r, z) = {fmt_point(x[i])} "
             f"({close.sum()} nodes have a coincident partner); nodes must be distinct"
         )
     centred = x - x.mean(axis=0)
@@ -130,7 +139,7 @@ def triangulate(nodes) -> Delaunay:
     if len(tri.coplanar):
         i = int(tri.coplanar[0, 0])
         raise InputError(
-            f"node {i} at (r, z) = {tuple(x[i])} was left out of the triangulation by qhull "
+            f"node {i} at (r, z) = {fmt_point(x[i])} was left out of the triangulation by qhull "
             "(numerically coincident with another node)"
         )
     return tri

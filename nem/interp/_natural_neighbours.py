@@ -26,15 +26,23 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.sparse import coo_matrix, csr_matrix
+from scipy.spatial import Delaunay
 
 from nem.errors import InputError
 from nem.geometry.alpha_shape import AlphaShape
-from nem.geometry.delaunay import circumcircles, oriented, signed_areas, triangulate
+from nem.geometry.delaunay import (
+    circumcircles,
+    fmt_point,
+    oriented,
+    signed_areas,
+    triangulate,
+)
 
 # Barycentric tolerance: a point with λ_k >= -LOCATE_TOL is in the triangle, one with
 # λ_k >= 1 - LOCATE_TOL is on node k, one with λ_k <= LOCATE_TOL is on the edge opposite k.
-# Quadrature points built from node coordinates are within ~1e-15 of where they should be; the
-# coordinates' gradients lose about eps / distance relative accuracy next to a boundary edge.
+# Quadrature points built from node coordinates are within ~1e-15 of where they should be. At a
+# distance δ from a domain boundary edge the new Voronoi cell reaches ~h²/δ away and gradients
+# keep about eps·h/δ relative accuracy (1e-13 at δ = h/100, 1e-6 at the snapping distance).
 LOCATE_TOL = 1e-10
 
 # A triangle is in the cavity of x when |x - c_T|² - R_T² < -INCIRCLE_RTOL R_T². A triangle whose
@@ -54,7 +62,7 @@ class _Mesh:
     centre_r: np.ndarray  # (m,) circumcentres
     centre_z: np.ndarray
     inside2: np.ndarray  # (m,) (1 - INCIRCLE_RTOL) R_T²: x is in the cavity when |x - c_T|² < it
-    delaunay: object  # scipy.spatial.Delaunay of all nodes
+    delaunay: Delaunay  # of all nodes
     kept_index: np.ndarray | None  # Delaunay simplex -> index in `triangles`, None: identity
     domain_name: str
 
@@ -177,7 +185,7 @@ def cavities(nodes, points, domain: AlphaShape | None) -> tuple[Cavities, int]:
     bad = ~np.isfinite(x).all(axis=1)
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
-        raise InputError(f"point {i} is not finite: (r, z) = {tuple(x[i])}")
+        raise InputError(f"point {i} is not finite: (r, z) = {fmt_point(x[i])}")
 
     # Consecutive points close together make qhull's walking point location local: locate in a
     # serpentine sweep of a coarse grid, then put the triangles back in the points' order.
@@ -188,7 +196,7 @@ def cavities(nodes, points, domain: AlphaShape | None) -> tuple[Cavities, int]:
     if len(outside):
         i = int(outside[0])
         raise InputError(
-            f"point {i} at (r, z) = {tuple(x[i])} is outside {mesh.domain_name} "
+            f"point {i} at (r, z) = {fmt_point(x[i])} is outside {mesh.domain_name} "
             f"({len(outside)} of {len(x)} points are outside)"
         )
     lam = _barycentric(mesh.nodes, mesh.triangles[t0], x)
@@ -288,7 +296,7 @@ def _recover(mesh: _Mesh, x: np.ndarray, s: np.ndarray) -> np.ndarray:
         cand = node_tri[near]
         ok = cand >= 0
         lam = _barycentric(mesh.nodes, mesh.triangles[cand[ok]], x[todo[ok]])
-        hit = lam.max(axis=1) >= 1.0 - LOCATE_TOL
+        hit = (lam.max(axis=1) >= 1.0 - LOCATE_TOL) & (lam.min(axis=1) >= -LOCATE_TOL)
         found[todo[ok][hit]] = cand[ok][hit]
     return found
 
@@ -406,7 +414,7 @@ def _grow(mesh: _Mesh, x: np.ndarray, idx: np.ndarray, t0: np.ndarray, fixed: Fi
     keys = np.concatenate(pair_keys)
     by_point = np.argsort(keys, kind="stable")
     fp, ft = np.divmod(keys[by_point], nt)
-    inner = np.concatenate(inner)[by_point]
+    inner = np.concatenate([np.zeros((0, 3), dtype=bool), *inner])[by_point]
     vertices = mesh.triangles[ft]
     rel_r = mesh.nodes[vertices, 0] - x_r[fp][:, None]
     rel_z = mesh.nodes[vertices, 1] - x_z[fp][:, None]

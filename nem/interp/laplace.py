@@ -48,7 +48,8 @@ def laplace(nodes, points, domain: AlphaShape | None = None) -> ShapeFunctions:
     V. V. Belikov, V. D. Ivanov, V. K. Kontorovich, S. A. Korytnik, A. Y. Semenov, Comput. Math.
     Math. Phys. 37 (1997) 9-15.
     N. Sukumar, B. Moran, A. Y. Semenov, V. V. Belikov, "Natural neighbour Galerkin methods",
-    Int. J. Numer. Meth. Engng 50 (2001) 1-27. doi:10.1002/1097-0207(20010110)50:1<1::AID-NME14>3.0.CO;2-P
+    Int. J. Numer. Meth. Engng 50 (2001) 1-27.
+    doi:10.1002/1097-0207(20010110)50:1<1::AID-NME14>3.0.CO;2-P
     """
     cav, n_nodes = cavities(nodes, points, domain)
     a_r, a_z, b_r, b_z, w_r, w_z = cav.a_r, cav.a_z, cav.b_r, cav.b_z, cav.w_r, cav.w_z

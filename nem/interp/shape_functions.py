@@ -12,7 +12,8 @@ from scipy.sparse import csr_matrix
 class ShapeFunctions:
     """Shape functions and their gradients at a set of points, as sparse matrices.
 
-    u(x_p) = (values @ u_nodes)[p], ∂u/∂r (x_p) = (dr @ u_nodes)[p], ∂u/∂z (x_p) = (dz @ u_nodes)[p].
+    u(x_p) = (values @ u_nodes)[p], ∂u/∂r (x_p) = (dr @ u_nodes)[p],
+    ∂u/∂z (x_p) = (dz @ u_nodes)[p].
 
     Attributes
     ----------

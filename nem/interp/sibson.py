@@ -58,7 +58,8 @@ def sibson(nodes, points, domain: AlphaShape | None = None) -> ShapeFunctions:
     non-Sibsonian interpolation: a new method of interpolation of the values of a function on an
     arbitrary set of points", Comput. Math. Math. Phys. 37 (1997) 9-15.
     N. Sukumar, B. Moran, A. Y. Semenov, V. V. Belikov, "Natural neighbour Galerkin methods",
-    Int. J. Numer. Meth. Engng 50 (2001) 1-27. doi:10.1002/1097-0207(20010110)50:1<1::AID-NME14>3.0.CO;2-P
+    Int. J. Numer. Meth. Engng 50 (2001) 1-27.
+    doi:10.1002/1097-0207(20010110)50:1<1::AID-NME14>3.0.CO;2-P
     """
     cav, n_nodes = cavities(nodes, points, domain)
     # P on the edge opposite vertex k: its midpoint, or the new Voronoi vertex on the boundary

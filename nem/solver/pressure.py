@@ -12,9 +12,9 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from nem.geometry.delaunay import signed_areas
 from nem.solver.assembly import divergence_operator
 from nem.solver.integration import IntegrationRule, ShapeFunction
-from nem.geometry.delaunay import signed_areas
 from nem.solver.quadrature import segment_rule
 
 PRESSURES = ("node", "triangle")

@@ -1,0 +1,192 @@
+"""Delaunay triangulation, α-shape, boundary classification, volume, and degenerate input."""
+
+import numpy as np
+import pytest
+from scipy.spatial import Delaunay
+
+from nem.errors import InputError
+from nem.geometry import (
+    AXIS,
+    FREE,
+    ON_AXIS,
+    ON_FREE,
+    ON_PLATE,
+    PLATE,
+    alpha_shape,
+    nodal_spacing,
+    triangulate,
+)
+from nem.geometry.delaunay import signed_areas
+
+
+def grid(nr: int, nz: int, width: float = 1.0, height: float = 1.0) -> np.ndarray:
+    r, z = np.meshgrid(np.linspace(0, width, nr), np.linspace(0, height, nz))
+    return np.column_stack([r.ravel(), z.ravel()])
+
+
+def l_shape() -> np.ndarray:
+    """Grid nodes of the L = [0, 2]² minus (1, 2]², spacing 0.25."""
+    g = grid(9, 9, 2.0, 2.0)
+    return g[~((g[:, 0] > 1 + 1e-9) & (g[:, 1] > 1 + 1e-9))]
+
+
+def gaussian_drop(H: float = 1.0, w: float = 1.0, R: float = 1.5, s: float = 0.1):
+    """Columns of nodes under h0(r) = H exp(-r²/w²) for r in [0, R], cut vertically at R.
+
+    Returns the nodes, the indices of the column tops (the profile, left to right) and of the
+    lateral column at r = R (bottom to top).
+    """
+    nodes, tops, lateral = [], [], []
+    for r in np.linspace(0.0, R, round(R / s) + 1):
+        top = H * np.exp(-(r**2) / w**2)
+        z = np.linspace(0.0, top, max(1, round(top / s)) + 1)
+        start = len(nodes)
+        nodes.extend((r, zj) for zj in z)
+        tops.append(len(nodes) - 1)
+        if np.isclose(r, R):
+            lateral = list(range(start, len(nodes)))
+    return np.array(nodes), np.array(tops), np.array(lateral)
+
+
+def boundary_loop_integrals(nodes: np.ndarray, edges: np.ndarray) -> tuple[float, float]:
+    """Area ∮ r dz and ∫ r dA = ∮ r²/2 dz over the boundary edges (Green's theorem)."""
+    (r1, z1), (r2, z2) = nodes[edges[:, 0]].T, nodes[edges[:, 1]].T
+    area = np.sum(0.5 * (r1 + r2) * (z2 - z1))
+    first_moment = np.sum((z2 - z1) * (r1**2 + r1 * r2 + r2**2) / 6.0)
+    return float(area), float(first_moment)
+
+
+def edge_set(edges) -> set:
+    return {tuple(sorted(e)) for e in np.asarray(edges).tolist()}
+
+
+def check_consistent(shape) -> None:
+    """Counter-clockwise triangles, symmetric neighbours, boundary = a CCW loop of the area."""
+    assert (signed_areas(shape.nodes, shape.triangles) > 0).all()
+    t, k = np.nonzero(shape.neighbours >= 0)
+    back = shape.neighbours[shape.neighbours[t, k]]
+    assert (back == t[:, None]).any(axis=1).all()
+    # every boundary node starts exactly one edge and ends one (closed loops)
+    start, end = np.bincount(shape.boundary_edges[:, 0]), np.bincount(shape.boundary_edges[:, 1])
+    n = max(len(start), len(end))
+    assert np.array_equal(np.pad(start, (0, n - len(start))), np.pad(end, (0, n - len(end))))
+    area, moment = boundary_loop_integrals(shape.nodes, shape.boundary_edges)
+    assert area == pytest.approx(shape.area, rel=1e-12)
+    assert 2 * np.pi * moment == pytest.approx(shape.volume, rel=1e-12)
+
+
+def test_unit_square_grid():
+    nodes = grid(5, 5)
+    shape = alpha_shape(nodes, 1.0)
+    assert shape.h == 0.25 and len(shape.triangles) == 32 and len(shape.orphans) == 0
+    assert shape.area == pytest.approx(1.0, abs=1e-15)
+    assert shape.volume == pytest.approx(np.pi, abs=1e-14)  # 2π ∫∫ r dr dz
+    check_consistent(shape)
+    kinds = dict(zip(*np.unique(shape.edge_kind, return_counts=True), strict=True))
+    assert kinds == {PLATE: 4, AXIS: 4, FREE: 8}
+    flag = dict(zip(map(tuple, nodes.tolist()), shape.node_flags.tolist(), strict=True))
+    assert flag[0.0, 0.0] == ON_PLATE | ON_AXIS
+    assert flag[1.0, 0.0] == ON_PLATE | ON_FREE
+    assert flag[0.0, 1.0] == ON_AXIS | ON_FREE
+    assert flag[1.0, 1.0] == ON_FREE and flag[0.5, 0.5] == 0
+    assert flag[0.5, 0.0] == ON_PLATE and flag[0.0, 0.5] == ON_AXIS
+
+
+def test_l_shape_boundary_kinds_area_and_volume():
+    """The L keeps one grid-sized triangle in its re-entrant corner, as any α-shape must."""
+    nodes = l_shape()
+    shape = alpha_shape(nodes, 1.0)  # h = 0.25; kept for 1/√2 <= α < 1.5811
+    check_consistent(shape)
+    chamfer = (1 + 1.25 + 1) / 3 / 32  # ∫ r dA of the corner triangle (1,1), (1.25,1), (1,1.25)
+    assert shape.area == pytest.approx(3 + 1 / 32, rel=1e-14)
+    assert shape.volume == pytest.approx(2 * np.pi * (2.0 + 0.5 + chamfer), rel=1e-14)
+    e = shape.boundary_edges
+    p, q = nodes[e[:, 0]], nodes[e[:, 1]]
+    plate, axis = shape.edge_kind == PLATE, shape.edge_kind == AXIS
+    assert (p[plate, 1] == 0).all() and (q[plate, 1] == 0).all() and plate.sum() == 8
+    assert (p[axis, 0] == 0).all() and (q[axis, 0] == 0).all() and axis.sum() == 8
+    # free: r = 2 (4), z = 1 beyond the corner (3), the chamfer (1), r = 1 above it (3), z = 2 (4)
+    free = shape.edge_kind == FREE
+    assert free.sum() == 15
+    reentrant = [((r, 1.0), (r + 0.25, 1.0)) for r in (1.25, 1.5, 1.75)]
+    reentrant += [((1.0, z), (1.0, z + 0.25)) for z in (1.25, 1.5, 1.75)]
+    reentrant += [((1.25, 1.0), (1.0, 1.25))]
+    index = {pt: i for i, pt in enumerate(map(tuple, nodes.tolist()))}
+    assert edge_set([(index[a], index[b]) for a, b in reentrant]) <= edge_set(e[free])
+    # domain on the left: the re-entrant edge along z = 1 runs from r = 2 towards r = 1
+    along = free & (p[:, 1] == 1.0) & (q[:, 1] == 1.0)
+    assert (q[along, 0] < p[along, 0]).all()
+
+
+def test_gaussian_drop_boundary_and_volume():
+    nodes, tops, lateral = gaussian_drop()
+    shape = alpha_shape(nodes, 1.5)
+    check_consistent(shape)
+    assert len(shape.orphans) == 0
+    e, kind = shape.boundary_edges, shape.edge_kind
+    # the free surface is exactly the profile polyline and the lateral cut
+    want = edge_set(np.column_stack([tops[:-1], tops[1:]]))
+    want |= edge_set(np.column_stack([lateral[:-1], lateral[1:]]))
+    assert edge_set(e[kind == FREE]) == want
+    assert (nodes[e[kind == PLATE]][..., 1] == 0).all()
+    assert (nodes[e[kind == AXIS]][..., 0] == 0).all()
+    assert (shape.node_flags[tops[1:]] & ON_FREE).all()
+    # the profile is not convex (inflection at r = w/√2): the hull would hold more
+    hull = alpha_shape(nodes, 1e9)
+    assert hull.area > shape.area + 1e-3
+    # volume: the polygon under the sampled profile, against the exact Gaussian drop
+    r = np.linspace(0, 1.5, 20001)
+    exact = 2 * np.pi * np.trapezoid(r * np.exp(-(r**2)), r)
+    assert shape.volume == pytest.approx(exact, rel=5e-3)
+
+
+def test_orphans_and_plate_tolerance():
+    nodes = np.vstack([grid(5, 5), [[3.0, 3.0]]])
+    nodes[1, 1] = 1e-12  # a node that reached the plate up to round-off
+    shape = alpha_shape(nodes, 1.0)
+    assert shape.orphans.tolist() == [25]
+    assert shape.node_flags[1] & ON_PLATE
+    assert (shape.edge_kind == PLATE).sum() == 4
+
+
+def test_spacing_and_reuse_of_a_triangulation():
+    nodes = l_shape()
+    tri = triangulate(nodes)
+    assert isinstance(tri, Delaunay)
+    assert nodal_spacing(nodes) == 0.25
+    a = alpha_shape(nodes, 1.0, tri=tri)
+    assert a.delaunay is tri and len(a.triangles) == 97
+    # a fixed, larger h keeps the notch triangles that α = 1 alone drops
+    assert len(alpha_shape(nodes, 1.0, h=0.5).triangles) == 99
+    with pytest.raises(InputError, match="tri triangulates other nodes"):
+        alpha_shape(nodes[:-1], 1.0, tri=tri)
+
+
+@pytest.mark.parametrize(
+    ("nodes", "message"),
+    [
+        ([[0, 0], [1, 0], [0, 1], [1, 0]], r"nodes 1 and 3 coincide at \(r, z\) = \(1\.0, 0\.0\)"),
+        ([[0, 0], [1, 1], [2, 2], [3, 3]], "all 4 nodes lie on one line"),
+        ([[0, 0], [1, 0]], "at least 3 nodes, got 2"),
+        ([[0, 0], [1, 0], [0, np.nan]], r"node 2 is not finite"),
+        ([[0, 0], [1, 0], [0, 1], [0.5, -1e-3]], r"node 3 is below the plate \(z < 0\)"),
+        ([[0, 0], [1, 0], [-0.1, 1]], r"node 2 is behind the axis \(r < 0\)"),
+        ([0, 1, 2], r"shape \(n, 2\)"),
+    ],
+)
+def test_degenerate_clouds_are_refused(nodes, message):
+    with pytest.raises(InputError, match=message):
+        triangulate(nodes)
+    with pytest.raises(InputError, match=message):
+        alpha_shape(nodes, 1.0)
+
+
+def test_alpha_that_keeps_nothing_names_the_smallest_alpha():
+    nodes = l_shape()
+    with pytest.raises(InputError, match=r"alpha=0\.5 keeps no triangle .* alpha=0\.7072") as err:
+        alpha_shape(nodes, 0.5)
+    assert "0.707107" in str(err.value)
+    assert len(alpha_shape(nodes, 0.7072).triangles) > 0
+    for bad in (0.0, -1.0, np.nan, np.inf):
+        with pytest.raises(InputError, match="alpha must be a finite number > 0"):
+            alpha_shape(nodes, bad)

@@ -1,0 +1,56 @@
+"""Step and solve times at growing sizes: NEM (paper drop) and FEM (flat film), one run.
+
+NEM: one time step of the paper drop split into geometry (Delaunay + α-shape), shape functions
+(integration rule: Sibson/Laplace evaluation and SCNI smoothing), assembly and solve.
+FEM: assembly and SuperLU solve per element pair (``verification.bench_fem``).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+
+from verification import bench_fem, bench_nem
+from verification.report import Report
+
+GOALS_S = {1000: 0.1, 10000: 1.5, 100000: 20.0}  # issue 4: time per step goals
+
+
+def run(report: Report) -> None:
+    nem_sizes = [1000, 4000] if report.quick else [1000, 10000]
+    fem_targets = [1e3, 1e4] if report.quick else [1e3, 1e4, 1e5]
+    report.section("Performance: time per step and per solve")
+    report.text(
+        f"Measured in this run on {os.cpu_count()} cores. NEM: one step of the paper drop "
+        "(scenes/paper_drop.toml with `geometry.nodes` set). FEM: one flat-film solve."
+    )
+    rows = []
+    for n in nem_sizes:
+        print(f"  bench_nem {n} nodes", file=sys.stderr, flush=True)
+        r = bench_nem.bench(n)
+        rows.append(
+            [r["nodes"], r["step_s"], r["geometry_s"], r["shape_s"], r["assembly_s"], r["solve_s"]]
+        )
+        for key in ("step_s", *bench_nem.PARTS):
+            report.figure(f"performance.nem.{n}.{key}", r[key])
+    report.table(["nodes", "step s", "geometry s", "shape fn s", "assembly s", "solve s"], rows)
+    verdicts = []
+    for (target, goal), row in zip(GOALS_S.items(), rows, strict=False):
+        if row[0] >= 0.8 * target:
+            verdicts.append(
+                f"{row[0]} nodes: {row[1]:.2f} s per step against a goal of {goal} s "
+                f"({'met' if row[1] <= goal else 'missed'}); non-solve work "
+                f"{row[1] - row[5]:.2f} s vs solve {row[5]:.2f} s."
+            )
+    if verdicts:
+        report.text("\n".join(f"- {v}" for v in verdicts))
+    fem_rows = []
+    for pair in bench_fem.PER_QUAD:
+        for target in fem_targets:
+            print(f"  bench_fem {pair} {target:.0e}", file=sys.stderr, flush=True)
+            r = bench_fem.bench(pair, target)
+            fem_rows.append([pair, r["unknowns"], r["assembly_s"], r["solve_s"], r["status"]])
+            key = f"performance.{pair.replace('-', '_')}.{int(target)}"
+            report.figure(f"{key}.assembly_s", r["assembly_s"])
+            report.figure(f"{key}.solve_s", r["solve_s"])
+    report.table(["pair", "unknowns", "assembly s", "solve s", "status"], fem_rows)
