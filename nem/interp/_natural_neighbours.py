@@ -157,7 +157,9 @@ class Fixed:
     grad: np.ndarray
 
 
-def cavities(nodes, points, domain: AlphaShape | None) -> tuple[Cavities, int]:
+def cavities(
+    nodes, points, domain: AlphaShape | None, containing: np.ndarray | None = None
+) -> tuple[Cavities, int]:
     """Locate `points` and grow their Bowyer–Watson cavities.
 
     Parameters
@@ -166,6 +168,10 @@ def cavities(nodes, points, domain: AlphaShape | None) -> tuple[Cavities, int]:
     points : array_like, shape (N, 2)
     domain : AlphaShape or None
         Restrict the cavities to the kept triangles; None: the full Delaunay triangulation.
+    containing : numpy.ndarray, shape (N,), optional
+        Index into ``domain.triangles`` of a kept triangle containing each point, when the
+        caller knows it (integration points are built triangle by triangle): skips the point
+        location, which is the slow part for points on the hull's edges. Checked.
 
     Returns
     -------
@@ -189,9 +195,15 @@ def cavities(nodes, points, domain: AlphaShape | None) -> tuple[Cavities, int]:
 
     # Consecutive points close together make qhull's walking point location local: locate in a
     # serpentine sweep of a coarse grid, then put the triangles back in the points' order.
-    order = _spatial_order(x)
-    t0 = np.empty(len(x), dtype=np.intp)
-    t0[order] = _locate(mesh, x[order])
+    if containing is None:
+        order = _spatial_order(x)
+        t0 = np.empty(len(x), dtype=np.intp)
+        t0[order] = _locate(mesh, x[order])
+    else:
+        if domain is None:
+            raise InputError("containing triangles can only be given with an α-shape domain")
+        t0 = np.asarray(containing, dtype=np.intp).copy()
+        t0[_barycentric(mesh.nodes, mesh.triangles[t0], x).min(axis=1) < -LOCATE_TOL] = -1
     outside = np.flatnonzero(t0 < 0)
     if len(outside):
         i = int(outside[0])

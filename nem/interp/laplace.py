@@ -9,7 +9,7 @@ from nem.interp._natural_neighbours import cavities
 from nem.interp.shape_functions import ShapeFunctions, normalised
 
 
-def laplace(nodes, points, domain: AlphaShape | None = None) -> ShapeFunctions:
+def laplace(nodes, points, domain: AlphaShape | None = None, *, containing=None) -> ShapeFunctions:
     """Laplace shape functions φ_I = (s_I / d_I) / Σ_J (s_J / d_J) and their gradients.
 
     s_I is the length of the edge of the new Voronoi cell of x facing node I, d_I = |x_I - x|.
@@ -29,6 +29,8 @@ def laplace(nodes, points, domain: AlphaShape | None = None) -> ShapeFunctions:
         Node coordinates (r, z); must be ``domain.nodes`` when a domain is given.
     points : array_like, shape (N, 2)
         Evaluation points, inside the convex hull (domain None) or the α-shape.
+    containing : array_like of int, shape (N,), optional
+        A kept triangle (index into ``domain.triangles``) containing each point, if known.
     domain : AlphaShape, optional
         Restrict natural neighbours to the kept triangles (α-NEM).
 
@@ -51,7 +53,7 @@ def laplace(nodes, points, domain: AlphaShape | None = None) -> ShapeFunctions:
     Int. J. Numer. Meth. Engng 50 (2001) 1-27.
     doi:10.1002/1097-0207(20010110)50:1<1::AID-NME14>3.0.CO;2-P
     """
-    cav, n_nodes = cavities(nodes, points, domain)
+    cav, n_nodes = cavities(nodes, points, domain, containing)
     a_r, a_z, b_r, b_z, w_r, w_z = cav.a_r, cav.a_z, cav.b_r, cav.b_z, cav.w_r, cav.w_z
     aa = a_r * a_r + a_z * a_z
     bb = b_r * b_r + b_z * b_z

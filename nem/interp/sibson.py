@@ -9,7 +9,7 @@ from nem.interp._natural_neighbours import cavities
 from nem.interp.shape_functions import ShapeFunctions, normalised
 
 
-def sibson(nodes, points, domain: AlphaShape | None = None) -> ShapeFunctions:
+def sibson(nodes, points, domain: AlphaShape | None = None, *, containing=None) -> ShapeFunctions:
     """Sibson shape functions φ_I = A_I / A and their gradients at `points`.
 
     Inserting x into the Voronoi diagram of the nodes, A_I is the area its new cell takes from
@@ -33,6 +33,8 @@ def sibson(nodes, points, domain: AlphaShape | None = None) -> ShapeFunctions:
         Node coordinates (r, z); must be ``domain.nodes`` when a domain is given.
     points : array_like, shape (N, 2)
         Evaluation points, inside the convex hull (domain None) or the α-shape.
+    containing : array_like of int, shape (N,), optional
+        A kept triangle (index into ``domain.triangles``) containing each point, if known.
     domain : AlphaShape, optional
         Restrict natural neighbours to the kept triangles (α-NEM): the interpolant on a
         boundary edge then depends on the edge's two nodes only.
@@ -61,7 +63,7 @@ def sibson(nodes, points, domain: AlphaShape | None = None) -> ShapeFunctions:
     Int. J. Numer. Meth. Engng 50 (2001) 1-27.
     doi:10.1002/1097-0207(20010110)50:1<1::AID-NME14>3.0.CO;2-P
     """
-    cav, n_nodes = cavities(nodes, points, domain)
+    cav, n_nodes = cavities(nodes, points, domain, containing)
     # P on the edge opposite vertex k: its midpoint, or the new Voronoi vertex on the boundary
     p_r, p_z = (0.5 * (c[:, [1, 2, 0]] + c[:, [2, 0, 1]]) for c in (cav.rel_r, cav.rel_z))
     p_r[~cav.inner] = cav.w_r

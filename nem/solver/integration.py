@@ -61,7 +61,7 @@ def gauss_rule(domain, shape: ShapeFunction, degree: int = 2) -> IntegrationRule
     nodes, tri = domain.nodes, domain.triangles
     points = np.einsum("qk,mkd->mqd", bary, nodes[tri]).reshape(-1, 2)
     weights = (signed_areas(nodes, tri)[:, None] * w[None, :]).ravel() * points[:, 0]
-    sf = shape(nodes, points, domain)
+    sf = shape(nodes, points, domain, containing=np.repeat(np.arange(len(tri)), len(w)))
     hoop = sp.diags(1.0 / points[:, 0]) @ sf.values  # Gauss points lie strictly inside: r > 0
     return IntegrationRule(
         points, weights, sf.values, sf.dr, sf.dz, hoop.tocsr(), False, points, weights, sf.values
@@ -77,6 +77,7 @@ class MedianDualCells:
     seg_normal: NDArray  # (S, 2) unit normal, outward from the owner's cell
     seg_owner: NDArray  # (S,) node whose cell the normal points out of
     seg_other: NDArray  # (S,) node on the other side (gets the opposite sign), −1 on ∂Ω
+    seg_triangle: NDArray  # (S,) kept triangle containing the segment
     piece_node: NDArray  # (P,) node owning each cell piece (three per triangle)
     piece_centroid: NDArray  # (P, 2)
     piece_area: NDArray  # (P,)
@@ -110,6 +111,8 @@ def median_dual_cells(domain) -> MedianDualCells:
     normal = np.concatenate([normal / np.linalg.norm(normal, axis=1)[:, None], n_out, n_out])
     owner = np.concatenate([owner, a, b])
     other = np.concatenate([other, np.full(len(a), -1), np.full(len(b), -1)])
+    on_edge = _edge_triangles(tri, domain.boundary_edges, len(nodes))
+    seg_triangle = np.concatenate([np.repeat(np.arange(len(tri)), 3), on_edge, on_edge])
     # pieces: quad (x_i, m_ij, g, m_ki) of area A/3; centroid from its two triangles
     m_prev = mid[:, [2, 0, 1]]  # midpoint of the edge (k, i) before vertex i
     c1 = (xy + mid + g[:, None]) / 3.0
@@ -123,10 +126,20 @@ def median_dual_cells(domain) -> MedianDualCells:
         normal,
         owner,
         other,
+        seg_triangle,
         tri.ravel(),
         centroid.reshape(-1, 2),
         np.repeat(area / 3.0, 3),
     )
+
+
+def _edge_triangles(tri: NDArray, edges: NDArray, n: int) -> NDArray:
+    """Index of the triangle that has each edge (b, 2) among its sides (boundary edges)."""
+    sides = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
+    key = np.sort(sides, axis=1) @ np.array([n, 1])
+    order = np.argsort(key)
+    wanted = np.sort(edges, axis=1) @ np.array([n, 1])
+    return np.tile(np.arange(len(tri)), 3)[order[np.searchsorted(key[order], wanted)]]
 
 
 def _area(p: NDArray, q: NDArray, s: NDArray) -> NDArray:
@@ -146,8 +159,18 @@ def scni_rule(domain, shape: ShapeFunction, *, segment_points: int = 2) -> Integ
     pts = cells.seg_start[:, None, :] + xi[None, :, None] * d[:, None, :]  # (S, g, 2)
     w = (length[:, None] * wxi[None, :]) * pts[..., 0]  # ∫ (.) r dΓ
     n_seg = len(length)
-    seg_phi = shape(domain.nodes, pts.reshape(-1, 2), domain).values  # (S*g, n)
-    piece_phi = shape(domain.nodes, cells.piece_centroid, domain).values  # (P, n)
+    seg_phi = shape(
+        domain.nodes,
+        pts.reshape(-1, 2),
+        domain,
+        containing=np.repeat(cells.seg_triangle, segment_points),
+    ).values  # (S*g, n)
+    piece_phi = shape(
+        domain.nodes,
+        cells.piece_centroid,
+        domain,
+        containing=np.repeat(np.arange(len(domain.triangles)), 3),
+    ).values  # (P, n)
     W = np.bincount(cells.piece_node, cells.piece_area * cells.piece_centroid[:, 0], minlength=n)
     if np.any(W <= 0.0):
         raise ValueError("a node lies in no kept triangle: SCNI needs every node in the domain")

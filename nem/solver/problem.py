@@ -135,7 +135,9 @@ def errors(
     bary, w = triangle_rule(4)
     pts = np.einsum("qk,mkd->mqd", bary, domain.nodes[domain.triangles]).reshape(-1, 2)
     wq = (np.abs(signed_areas(domain.nodes, domain.triangles))[:, None] * w).ravel() * pts[:, 0]
-    sf = shape(domain.nodes, pts, domain)
+    sf = shape(
+        domain.nodes, pts, domain, containing=np.repeat(np.arange(len(domain.triangles)), len(w))
+    )
     v = result.solution.velocity
     ex = np.stack(velocity(*pts.T), axis=1)
     diff = np.stack([sf.values @ v[:, 0], sf.values @ v[:, 1]], axis=1) - ex
