@@ -14,11 +14,11 @@ from numpy.typing import NDArray
 from skfem import MeshTri
 
 from fem_baseline import ale
-from nem import exact
 from fem_baseline.mesh import mesh_profile
 from fem_baseline.pairs import get_pair
 from fem_baseline.quality import mesh_quality, signed_areas
 from fem_baseline.stokes import StokesSolution, solve_stokes
+from nem import exact
 from nem.errors import BlowUp
 from nem.io import Snapshot
 from nem.physics import kinematics, orientation

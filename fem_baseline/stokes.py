@@ -31,9 +31,9 @@ from skfem import (
 )
 
 from fem_baseline import forms
-from nem.exact import ExactSolution
 from fem_baseline.pairs import Pair, get_pair
 from fem_baseline.quality import signed_areas
+from nem.exact import ExactSolution
 
 __all__ = ["StokesSolution", "solve_stokes", "pressure_nullity"]
 

@@ -2,7 +2,7 @@
 
 
 class InputError(ValueError):
-    """Bad user input (scene field, node cloud, α). The message names the field and allowed range."""
+    """Bad user input (scene field, node cloud, α); the message names field and allowed range."""
 
 
 class BlowUp(RuntimeError):

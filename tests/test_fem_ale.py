@@ -5,8 +5,8 @@ import pytest
 
 import nem.physics.constitutive as constitutive
 from fem_baseline import mesh_rectangle, solve_stokes
-from nem import exact
 from fem_baseline.stepper import FemStepper
+from nem import exact
 from nem.errors import BlowUp
 from nem.scene import parse_scene
 
