@@ -17,8 +17,8 @@ from typing import Any
 from nem.errors import BlowUp, InputError
 from nem.layout import initial_nodes, spacing
 from nem.scene import Scene, load_scene
+from nem.solvers import SOLVERS
 
-SOLVERS = ("nem", "fem-p1p0", "fem-p1p0-stab", "fem-p2p1")
 EXIT_OK, EXIT_INPUT, EXIT_BLOWUP = 0, 2, 3
 
 

@@ -12,6 +12,7 @@ SOLVERS: dict[str, str] = {
     "fem-p1p0": "fem_baseline.stepper:FemStepper",
     "fem-p1p0-stab": "fem_baseline.stepper:FemStepper",
     "fem-p2p1": "fem_baseline.stepper:FemStepper",
+    "fem-mini": "fem_baseline.stepper:FemStepper",
 }
 
 
