@@ -1,0 +1,189 @@
+"""Study 7, work–precision: error against wall time, and which method reaches 1e-3 first.
+
+Three problems, every point a run of this report (runs shared with studies 3 and 4 when they ran
+in the same process are reused, not repeated):
+
+- ``flat_film_stationary``: one stationary solve of the EBP film (study 4's flat_film problem),
+  relative velocity L² error against the solve's wall time (assembly + solve);
+- ``flat_film``: the time-dependent flat-film run (study 3), |h_axis/h_EBP − 1| at t_end against
+  the wall time of the whole run;
+- ``drop``: a thin Gaussian drop (H/w = 0.1, to half the EBP crossing time), the centre height
+  against a reference run of FEM P2–P1 on a finer mesh with the same Δt (the EBP characteristic
+  itself is off by the lubrication gap, study 3, larger than the target).
+
+``time_to_1e-3`` is the smallest measured wall time of a run whose error is below 1e-3 (None if no
+run of the method got there): measured points only, no interpolation.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+
+from verification import study_convergence as conv
+from verification import study_ebp as ebp
+from verification.methods import METHODS
+
+TARGET = 1e-3
+DROP_RATIO = 0.1
+
+
+def _drop_settings(quick: bool):
+    """(node counts, steps, reference nodes, methods)."""
+    if quick:
+        return (150, 300), 5, 800, ("nem", "fem_p1p0_stab", "fem_p2p1")
+    return (200, 400, 800), 10, 2400, METHODS
+
+
+def _points(quick: bool) -> dict[str, dict[str, list[tuple[float, float]]]]:
+    """problem -> method -> [(wall time, error)]."""
+    pts: dict[str, dict[str, list[tuple[float, float]]]] = {}
+    nz_list = conv.levels(quick)
+    pts["flat_film_stationary"] = {
+        m: [
+            (c["wall_s"], c["velocity_l2"])
+            for c in (conv.case("flat_film", m, nz) for nz in nz_list)
+        ]
+        for m in METHODS
+    }
+    nodes, steps, dt = ebp.film_settings(quick)
+    pts["flat_film"] = {
+        m: [(c["wall_s"], c["rel_error"]) for c in (ebp.film_run(m, n, steps, dt) for n in nodes)]
+        for m in METHODS
+    }
+    dnodes, dsteps, ref_nodes, dmethods = _drop_settings(quick)
+    refs = {m: ebp.drop_run(m, DROP_RATIO, ref_nodes, dsteps) for m in ("fem_p2p1", "nem")}
+    good = [r["h_axis"] for r in refs.values() if r["status"] == "ok"]
+    h_ref = float(np.mean(good)) if good else float("nan")
+    pts["drop"], fails = {}, {}
+    for m in dmethods:
+        runs = [ebp.drop_run(m, DROP_RATIO, n, dsteps) for n in dnodes]
+        pts["drop"][m] = [(c["wall_s"], abs(c["h_axis"] / h_ref - 1.0)) for c in runs]
+        fails[m] = [f"{n}: {c['reason']}" for n, c in zip(dnodes, runs, strict=True) if c["reason"]]
+    pts["_drop_ref"] = {"h": h_ref, "runs": refs, "fails": fails}
+    return pts
+
+
+def time_to(points: list[tuple[float, float]], target: float = TARGET) -> float | None:
+    """Smallest wall time among the points with error below ``target`` (None if none)."""
+    ok = [w for w, e in points if np.isfinite(e) and e < target]
+    return min(ok) if ok else None
+
+
+def run(report) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    pts = _points(report.quick)
+    ref = pts.pop("_drop_ref")
+    dnodes, dsteps, ref_nodes, _ = _drop_settings(report.quick)
+    report.section("Work–precision (study 7)")
+    report.text(__doc__.split("\n\n", 1)[1])
+    runs = ref["runs"]
+    desc = "; ".join(
+        f"{m}: {r['h_axis']:.6e} m" if r["status"] == "ok" else f"{m}: failed ({r['reason']})"
+        for m, r in runs.items()
+    )
+    ok = [r["h_axis"] for r in runs.values() if r["status"] == "ok"]
+    spread = abs(ok[0] / ok[1] - 1.0) if len(ok) == 2 else float("nan")
+    report.figure("work_precision.drop.reference_spread", spread)
+    report.text(
+        f"Drop: H/w = {DROP_RATIO:g}, nodes ≈ {list(dnodes)}, {dsteps} midpoint steps. Reference: "
+        f"the mean of the runs on ≈ {ref_nodes} nodes that succeeded ({desc}), "
+        f"h_ref = {ref['h']:.6e} m"
+        + (
+            f"; the two references differ by {spread:.1e}"
+            + (
+                f", below the target {TARGET:g}."
+                if spread < TARGET
+                else f", not below the target {TARGET:g}: a 'reached 1e-3' on the drop is "
+                "within the reference uncertainty."
+            )
+            if np.isfinite(spread)
+            else "; only one reference run succeeded: its method is favoured."
+        )
+    )
+    failed = [f"{m} ({'; '.join(f)})" for m, f in ref["fails"].items() if f]
+    if failed:
+        report.text("Drop runs that failed (no error point): " + ", ".join(failed) + ".")
+    film_nodes, film_steps, film_dt = ebp.film_settings(report.quick)
+    p2 = ebp.film_run("fem_p2p1", film_nodes[-1], film_steps, film_dt)
+    floor = p2["rel_error"] if p2["rate_error"] < 0.1 * p2["rel_error"] else None
+    lines = []
+    for prob, per_method in pts.items():
+        rows, best = [], []
+        for m, p in per_method.items():
+            t = time_to(p)
+            report.figure(f"work_precision.{prob}.{m}.time_to_1e-3", t)
+            report.figure(f"work_precision.{prob}.{m}.best_error", min(e for _, e in p))
+            rows.append(
+                [m, min(e for _, e in p), sum(w for w, _ in p), "never" if t is None else t]
+            )
+            if t is not None:
+                best.append((t, m))
+        report.text(f"**{prob}**")
+        report.table(["method", "smallest error", "total wall [s]", "time to 1e-3 [s]"], rows)
+        if best:
+            t, m = min(best)
+            others = sorted(best)[1:]
+            report.figure(f"work_precision.{prob}.first_to_1e-3", m)
+            lines.append(
+                f"- {prob}: **{m}** reaches {TARGET:g} first, in {t:.2f} s"
+                + (
+                    "; then " + ", ".join(f"{mm} ({tt:.2f} s)" for tt, mm in others)
+                    if others
+                    else ""
+                )
+                + ". Never: "
+                + (", ".join(mm for mm in per_method if mm not in {b[1] for b in best}) or "—")
+                + "."
+            )
+        else:
+            report.figure(f"work_precision.{prob}.first_to_1e-3", None)
+            lines.append(f"- {prob}: no method reaches {TARGET:g} in these runs.")
+    if floor is not None:
+        lines.append(
+            f"- flat_film: the Δt floor of these runs (P2–P1, spatially exact to "
+            f"{p2['rate_error']:.0e}) is {floor:.1e}"
+            + (
+                f" > {TARGET:g}: a method below {TARGET:g} got there by cancellation of its "
+                "spatial and time errors, not by accuracy."
+                if floor > TARGET
+                else f" < {TARGET:g}: the target is resolvable in time."
+            )
+        )
+    lines.append(
+        "- flat_film_stationary measures the velocity only: nem_gauss's pressure does not "
+        "converge (study 4)."
+    )
+    report.text("Which method reaches 1e-3 first:\n" + "\n".join(lines))
+    report.text(
+        "Wall times are measured on a shared 2-core machine while other work runs: read them as "
+        "ratios of a few × at best. `nem` and `nem_scni` are the same configuration (one run)."
+    )
+    print(f"  work_precision: {len(lines)} problems", file=sys.stderr, flush=True)
+
+    fig, axes = plt.subplots(1, len(pts), figsize=(4.2 * len(pts), 3.8))
+    for ax, (prob, per_method) in zip(np.atleast_1d(axes), pts.items(), strict=True):
+        for m, p in per_method.items():
+            if m == "nem_scni":
+                continue
+            p = sorted((w, e) for w, e in p if np.isfinite(e) and e > 0)
+            if p:
+                ax.loglog(*zip(*p, strict=True), "o-", ms=3, label=m)
+        ax.axhline(TARGET, color="k", ls="--", lw=0.8)
+        ax.set_title(prob)
+        ax.set_xlabel("wall time [s]")
+        ax.grid(alpha=0.3, which="both")
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7)
+    np.atleast_1d(axes)[0].set_ylabel("relative error")
+    report.plot(
+        fig,
+        "work_precision.png",
+        "Work–precision: relative error against wall time per method (dashed: 1e-3).",
+    )
+    plt.close(fig)
