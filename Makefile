@@ -24,8 +24,9 @@ test: $(STAMP)
 test-slow: $(STAMP)
 	$(PY) -m pytest -m slow
 
+# one BLAS thread: on 2 cores a multithreaded OpenBLAS competes with itself and timings jump
 verify: $(STAMP)
-	$(PY) -m verification $(if $(QUICK),--quick,)
+	OPENBLAS_NUM_THREADS=1 $(PY) -m verification $(if $(QUICK),--quick,)
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
