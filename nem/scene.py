@@ -25,9 +25,11 @@ Sections and fields (``*`` = required; defaults otherwise)
     the film).
 ``[nem]``
     ``interpolant`` ``"sibson"`` | ``"laplace"`` (default ``"sibson"``); ``integration``
-    ``"scni"`` | ``"gauss"`` (default ``"scni"``); ``gauss_order`` integer in [1, 8] (default 3);
-    ``pressure`` ``"node"`` | ``"triangle"`` (default ``"node"``); ``alpha`` > 0, α-shape
-    circumradius limit as a multiple of the nodal spacing (default 1.5).
+    ``"sscni"`` (SCNI on sub-cells, default) | ``"scni"`` (one cell per node) | ``"gauss"``;
+    ``gauss_order`` integer in [1, 5] (default 3); ``pressure`` ``"node"`` | ``"triangle"``
+    (default ``"node"``); ``pressure_jump`` >= 0, δ of the pressure-jump stabilisation
+    (default 0.01, node pressure only); ``alpha`` > 0, α-shape circumradius limit as a multiple
+    of the initial nodal spacing (default 1.5).
 ``[fem]``
     ``mesh`` ``"structured"`` | ``"criss-cross"`` (default ``"structured"``); ``smoothing``
     ``"laplacian"`` | ``"harmonic"`` (default ``"laplacian"``); ``penalty`` >= 0, dimensionless
@@ -69,7 +71,7 @@ RPM = 2.0 * math.pi / 60.0  # rad/s per revolution per minute
 SHAPES = ("gaussian_drop", "flat_film")
 LATERAL = ("free", "exact_traction", "exact_velocity")
 INTERPOLANTS = ("sibson", "laplace")
-INTEGRATIONS = ("scni", "gauss")
+INTEGRATIONS = ("scni", "sscni", "gauss")
 PRESSURES = ("node", "triangle")
 FEM_MESHES = ("structured", "criss-cross")
 SMOOTHINGS = ("laplacian", "harmonic")
@@ -394,9 +396,10 @@ class NemOptions(_Section):
     SECTION: ClassVar[str] = "nem"
 
     interpolant: str = _field(_Choice(INTERPOLANTS), default="sibson")
-    integration: str = _field(_Choice(INTEGRATIONS), default="scni")
+    integration: str = _field(_Choice(INTEGRATIONS), default="sscni")
     gauss_order: int = _field(_Integer(1, 5), default=3)
     pressure: str = _field(_Choice(PRESSURES), default="node")
+    pressure_jump: float = _field(_Number(ge=0, le=100), default=0.01)
     alpha: float = _field(_Number(gt=0, le=100), default=1.5)
 
 

@@ -44,14 +44,18 @@ def _patch_solve(method: NemMethod) -> float:
     return float(np.abs(result.solution.velocity - exact_v).max() / np.abs(exact_v).max())
 
 
+@pytest.mark.parametrize("integration", ["scni", "sscni"])
 @pytest.mark.parametrize("interpolant", ["sibson", "laplace"])
-def test_scni_passes_the_axisymmetric_patch_test_to_round_off(interpolant):
-    assert _patch_solve(NemMethod(interpolant, "scni", "node", alpha=3.0)) < 1e-10
+def test_scni_passes_the_axisymmetric_patch_test_to_round_off(interpolant, integration):
+    # with the pressure-jump term too: it vanishes on the constant pressure of the patch
+    assert _patch_solve(NemMethod(interpolant, integration, "node", alpha=3.0)) < 1e-10
 
 
 def test_gauss_integration_fails_the_patch_test_slightly_but_stays_close():
     # Gauss points on the triangles do not integrate the (rational) Sibson gradients exactly
-    error = _patch_solve(NemMethod("sibson", "gauss", "node", gauss_order=2, alpha=3.0))
+    error = _patch_solve(
+        NemMethod("sibson", "gauss", "node", gauss_order=2, alpha=3.0, stabilisation=0.0)
+    )
     assert 1e-8 < error < 5e-2
 
 
@@ -117,7 +121,10 @@ def test_nem_assembly_calls_the_shared_viscous_term(monkeypatch):
         return 2.0 * original(*args, **kwargs)
 
     monkeypatch.setattr(constitutive, "viscous_term", doubled)
-    scene = load_scene("scenes/newtonian_drop.toml").with_overrides({"geometry.nodes": 200})
+    # no pressure-jump term: its δ/η scaling would not follow the doubled viscous term
+    scene = load_scene("scenes/newtonian_drop.toml").with_overrides(
+        {"geometry.nodes": 200, "nem.pressure_jump": 0.0}
+    )
     stepper = NemStepper(scene)
     stepper.solve()
     monkeypatch.undo()

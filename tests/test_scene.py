@@ -198,9 +198,10 @@ def test_defaults_of_optional_sections():
     assert scene.name == "x"
     assert (scene.nem.interpolant, scene.nem.integration, scene.nem.pressure) == (
         "sibson",
-        "scni",
+        "sscni",
         "node",
     )
+    assert scene.nem.pressure_jump == 0.01
     assert scene.time.orientation_method == "exact"
     assert scene.time.position_update == "euler"
     assert (scene.output.vtk, scene.output.every, scene.output.orientation) == (True, 1, False)

@@ -36,9 +36,10 @@ from fem_baseline import forms, mesh_rectangle
 from fem_baseline.pairs import get_pair
 from nem.geometry import alpha_shape
 from nem.solver.assembly import viscous_matrix
-from nem.solver.pressure import divergence_matrix
+from nem.solver.pressure import divergence_matrix, node_pressure_basis
 from nem.solver.problem import SHAPE_FUNCTIONS, NemMethod, integration_rule
 from nem.solver.quadrature import triangle_volumes
+from verification.methods import NEM_METHODS
 
 # λ = β² is dimensionless (K, G and M all carry the same r-weighted measure) and lies in [0, 3/2]
 # ((div v)² ≤ 3 |D(v)|² and K = 2 ∫ |D|²). Exact zero modes come out at ≤ 1e-14 here (measured on
@@ -156,9 +157,9 @@ def nem_matrices(nodes: NDArray, method: NemMethod, *, h: float | None = None) -
     """K (2n × 2n), G (n_p × 2n), M of a NEM discretisation on ``nodes``, no boundary conditions.
 
     Pressure masses: node pressure with nodal integration (SCNI) is constant on each node's cell,
-    so M = diag(W_I) (``rule.weights``) exactly; node pressure with Gauss points is the seed's
-    eq. 23, ψ_I(x) = 1/n(x) on the natural neighbours of x, and M = Ψᵀ diag(w) Ψ at the Gauss
-    points; triangle pressure has M = diag(∫_T r dA).
+    so M = diag(W_I) (``rule.weights``) exactly; otherwise M = Ψᵀ diag(w) Ψ with Ψ the node
+    pressures at the rule's points (constant on sub-cells, or the seed's eq. 23 at Gauss points);
+    triangle pressure has M = diag(∫_T r dA).
     """
     domain = alpha_shape(nodes, method.alpha, h=h)
     shape = SHAPE_FUNCTIONS[method.interpolant]
@@ -170,10 +171,7 @@ def nem_matrices(nodes: NDArray, method: NemMethod, *, h: float | None = None) -
     elif rule.nodal:
         M = np.asarray(rule.weights)
     else:
-        support = rule.values.copy()
-        support.data = (support.data > 0.0).astype(float)  # natural neighbours of each point
-        support.eliminate_zeros()
-        psi = sp.diags(1.0 / np.asarray(support.sum(axis=1)).ravel()) @ support
+        psi = node_pressure_basis(rule)
         M = (psi.T @ sp.diags(rule.weights) @ psi).tocsr()
     C = None
     if method.stabilisation > 0.0 and method.pressure == "node":
@@ -262,10 +260,8 @@ def mesh_from_domain(domain) -> MeshTri:
 #: NEM variants of the test: name -> NemMethod (the ``verification.methods`` names, plus the
 #: triangle pressure).
 NEM_CASES: dict[str, NemMethod] = {
-    "nem": NemMethod("sibson", "scni", "node"),
-    "nem_gauss": NemMethod("sibson", "gauss", "node", gauss_order=2),
-    "nem_laplace": NemMethod("laplace", "scni", "node"),
-    "nem_triangle": NemMethod("sibson", "scni", "triangle"),
+    **NEM_METHODS,
+    "nem_triangle": NemMethod("sibson", "scni", "triangle", stabilisation=0.0),
 }
 #: FEM variants: name -> (pair, mesh kind); ``fem_p1p0`` is criss-cross as in
 #: ``verification.methods``.

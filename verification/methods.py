@@ -25,10 +25,10 @@ from nem.solver.problem import NemMethod, errors, solve_on_nodes
 from nem.solver.quadrature import triangle_rule
 
 NEM_METHODS: dict[str, NemMethod] = {
-    "nem": NemMethod("sibson", "scni", "node"),
-    "nem_scni": NemMethod("sibson", "scni", "node"),
-    "nem_gauss": NemMethod("sibson", "gauss", "node", gauss_order=2),
-    "nem_laplace": NemMethod("laplace", "scni", "node"),
+    "nem": NemMethod(),  # the default: Sibson, sub-cell SCNI, node pressure, δ = 0.01
+    "nem_scni": NemMethod("sibson", "scni", "node", stabilisation=0.0),  # one cell per node
+    "nem_gauss": NemMethod("sibson", "gauss", "node", gauss_order=2, stabilisation=0.0),
+    "nem_laplace": NemMethod("laplace"),
 }
 FEM_METHODS: dict[str, tuple[str, str]] = {  # name -> (pair, mesh kind)
     "fem_p1p0": ("fem-p1p0", "criss-cross"),

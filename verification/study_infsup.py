@@ -18,12 +18,12 @@ import numpy as np
 
 from verification.infsup import CASES, ZERO_EIGENVALUE, unit_square
 
-# "nem" and "nem_scni" are the same discretisation (Sibson, SCNI, node pressure): computed once.
-ALIASES = {"nem": ("nem", "nem_scni")}
+ALIASES: dict[str, tuple[str, ...]] = {}
 LABELS = {
-    "nem": "NEM Sibson SCNI, node p",
+    "nem": "NEM Sibson sub-cell SCNI, node p + jump (δ = 0.01)",
+    "nem_scni": "NEM Sibson SCNI, node p",
     "nem_gauss": "NEM Sibson Gauss, node p (eq. 23)",
-    "nem_laplace": "NEM Laplace SCNI, node p",
+    "nem_laplace": "NEM Laplace sub-cell SCNI, node p + jump (δ = 0.01)",
     "nem_triangle": "NEM Sibson SCNI, triangle p",
     "fem_p1p0": "FEM P1-P0 criss-cross",
     "fem_p1p0_structured": "FEM P1-P0 structured",
@@ -166,7 +166,7 @@ has no spurious mode on the finest mesh, and no coarser mesh has β_h below {DIP
     unstable = [LABELS[c] for c in summary if LABELS[c] not in stable]
     # the spin-coating spectra of the node pressures: an isolated smallest eigenvalue?
     gap_lines = []
-    for c in ("nem", "nem_laplace"):
+    for c in ("nem", "nem_scni", "nem_laplace"):
         for variant in ("spin", "jittered"):
             res = results[c, variant][-1]
             lam = res.eigenvalues[res.n_spurious :]

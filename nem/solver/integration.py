@@ -8,8 +8,11 @@ nodal values: ``values`` (φ_J(x_q)), ``grad_r``, ``grad_z`` (∂φ_J/∂r, ∂�
 SCNI (stabilised conforming nodal integration; Chen, Wu, Yoon & You 2001, IJNME 50:435,
 doi:10.1002/1097-0207(20010120)50:2<435::AID-NME32>3.0.CO;2-A) integrates at the nodes with
 gradients smoothed over each node's cell Ω_I. Here the cells are the median-dual cells of the
-α-shape triangulation (each triangle split by its medians), which tile the fluid domain exactly.
-The smoothing is weighted by r, so that the discrete divergence theorem holds in axisymmetry:
+α-shape triangulation (each triangle split by its medians into three pieces, one per vertex),
+which tile the fluid domain exactly. ``scni_rule(cells="piece")`` smooths over each piece
+instead (three integration points per triangle, the sub-cell variant of SCNI): still conforming,
+still exact on linear fields, and free of the low-energy modes of one point per node. The
+smoothing is weighted by r, so that the discrete divergence theorem holds in axisymmetry:
 
     W_I = ∫_{Ω_I} r dA,
     ∂̃φ/∂z = (1/W_I) ∮ φ r n_z dΓ,
@@ -48,6 +51,9 @@ class IntegrationRule:
     grad_z: sp.csr_matrix
     hoop: sp.csr_matrix
     nodal: bool  # True when the integration points are the nodes themselves (SCNI)
+    # (Q × n) indicator of the node whose smoothing cell holds each point (SCNI variants): the
+    # node's pressure and orientation are constant on its cell; None for Gauss rules
+    cell_map: sp.csr_matrix | None
     # the rule for source terms ∫ f φ_J r dΩ: the same points for Gauss; for SCNI one point per
     # median-dual piece (the nodal value f(x_I) W_I is too crude for f r = ρω² r²)
     source_points: NDArray
@@ -64,82 +70,100 @@ def gauss_rule(domain, shape: ShapeFunction, degree: int = 2) -> IntegrationRule
     sf = shape(nodes, points, domain, containing=np.repeat(np.arange(len(tri)), len(w)))
     hoop = sp.diags(1.0 / points[:, 0]) @ sf.values  # Gauss points lie strictly inside: r > 0
     return IntegrationRule(
-        points, weights, sf.values, sf.dr, sf.dz, hoop.tocsr(), False, points, weights, sf.values
+        points,
+        weights,
+        sf.values,
+        sf.dr,
+        sf.dz,
+        hoop.tocsr(),
+        False,
+        None,
+        points,
+        weights,
+        sf.values,
     )
 
 
 @dataclass(frozen=True)
-class MedianDualCells:
-    """Median-dual cells of a triangulation: boundary segments and piece centroids per node."""
+class MedianDualPieces:
+    """The pieces of the median-dual cells and the segments that bound them.
+
+    Piece p = 3 t + k is the quad (x_i, m_ij, g, m_ki) of triangle t at its vertex k = i. Each
+    segment carries a unit normal pointing out of its ``owner`` piece and into ``other`` (−1 on
+    the domain boundary); ``triangle`` is a kept triangle containing the segment.
+    """
 
     seg_start: NDArray  # (S, 2)
     seg_end: NDArray  # (S, 2)
-    seg_normal: NDArray  # (S, 2) unit normal, outward from the owner's cell
-    seg_owner: NDArray  # (S,) node whose cell the normal points out of
-    seg_other: NDArray  # (S,) node on the other side (gets the opposite sign), −1 on ∂Ω
-    seg_triangle: NDArray  # (S,) kept triangle containing the segment
-    piece_node: NDArray  # (P,) node owning each cell piece (three per triangle)
+    seg_normal: NDArray  # (S, 2)
+    seg_owner: NDArray  # (S,) piece
+    seg_other: NDArray  # (S,) piece, −1 on ∂Ω
+    seg_triangle: NDArray  # (S,)
+    piece_node: NDArray  # (P,)
     piece_centroid: NDArray  # (P, 2)
     piece_area: NDArray  # (P,)
 
 
-def median_dual_cells(domain) -> MedianDualCells:
-    """Split each kept triangle by its medians; pieces of the same node form its cell."""
-    nodes, tri = domain.nodes, domain.triangles
+def median_dual_pieces(domain, *, interior_edges: bool) -> MedianDualPieces:
+    """Pieces and their boundary segments: the medians, and the halves of the triangle edges.
+
+    With ``interior_edges=False`` only the half-edges on the domain boundary are listed: enough
+    for cells that are whole median-dual cells, where a node's pieces meet on interior edges.
+    """
+    nodes, tri, nbr = domain.nodes, domain.triangles, domain.neighbours
+    m = len(tri)
     xy = nodes[tri]  # (m, 3, 2)
-    g = xy.mean(axis=1)  # centroids
-    area = signed_areas(nodes, tri)
-    i, j = np.array([0, 1, 2]), np.array([1, 2, 0])
-    mid = 0.5 * (xy[:, i] + xy[:, j])  # (m, 3, 2) midpoint of edge (i, j)
-    # interior segments: edge midpoint -> centroid, between the cells of vertices i and j
-    start = mid.reshape(-1, 2)
-    end = np.repeat(g, 3, axis=0)
-    t = end - start
-    normal = np.stack([t[:, 1], -t[:, 0]], axis=1)
-    towards_j = xy[:, j].reshape(-1, 2) - start
-    normal *= np.sign(np.einsum("sd,sd->s", normal, towards_j))[:, None]
-    owner, other = tri[:, i].ravel(), tri[:, j].ravel()
-    # boundary half-edges: x_a -> midpoint belongs to a, midpoint -> x_b to b (outward normal)
-    a, b = domain.boundary_edges[:, 0], domain.boundary_edges[:, 1]
-    pa, pb = nodes[a], nodes[b]
-    pm = 0.5 * (pa + pb)
-    e = pb - pa
-    n_out = np.stack([e[:, 1], -e[:, 0]], axis=1)  # domain on the left of a -> b
-    n_out /= np.linalg.norm(n_out, axis=1)[:, None]
-    start = np.concatenate([start, pa, pm])
-    end = np.concatenate([end, pm, pb])
-    normal = np.concatenate([normal / np.linalg.norm(normal, axis=1)[:, None], n_out, n_out])
-    owner = np.concatenate([owner, a, b])
-    other = np.concatenate([other, np.full(len(a), -1), np.full(len(b), -1)])
-    on_edge = _edge_triangles(tri, domain.boundary_edges, len(nodes))
-    seg_triangle = np.concatenate([np.repeat(np.arange(len(tri)), 3), on_edge, on_edge])
+    g = xy.mean(axis=1)
+    k0, k1 = np.array([0, 1, 2]), np.array([1, 2, 0])
+    mid = 0.5 * (xy[:, k0] + xy[:, k1])  # (m, 3, 2), midpoint of edge (k, k+1)
+    piece = np.arange(3 * m).reshape(m, 3)
+    # medians: m_(k,k+1) -> g, between the pieces of vertices k and k+1
+    med_start, med_end = mid.reshape(-1, 2), np.repeat(g, 3, axis=0)
+    med_normal = _unit_normal(med_start, med_end, towards=xy[:, k1].reshape(-1, 2))
+    med_owner, med_other = piece[:, k0].ravel(), piece[:, k1].ravel()
+    # half-edges of edge (k, k+1) of triangle t, outward normal of t; each geometric edge once
+    t_idx = np.repeat(np.arange(m), 3)
+    k = np.tile(k0, m)
+    across = nbr[t_idx, (k + 2) % 3]  # neighbour across edge (k, k+1), −1 on ∂Ω
+    keep = (across < 0) | ((across > t_idx) & interior_edges)
+    t_idx, k, across = t_idx[keep], k[keep], across[keep]
+    a, b = tri[t_idx, k], tri[t_idx, (k + 1) % 3]
+    pa, pb, pm = nodes[a], nodes[b], mid[t_idx, k]
+    e_normal = _unit_normal(pa, pb)
+    other_a = np.where(across >= 0, _piece_of(tri, piece, across, a), -1)
+    other_b = np.where(across >= 0, _piece_of(tri, piece, across, b), -1)
     # pieces: quad (x_i, m_ij, g, m_ki) of area A/3; centroid from its two triangles
-    m_prev = mid[:, [2, 0, 1]]  # midpoint of the edge (k, i) before vertex i
-    c1 = (xy + mid + g[:, None]) / 3.0
-    c2 = (xy + g[:, None] + m_prev) / 3.0
-    a1 = _area(xy, mid, np.broadcast_to(g[:, None], xy.shape))
-    a2 = _area(xy, np.broadcast_to(g[:, None], xy.shape), m_prev)
+    m_prev = mid[:, [2, 0, 1]]
+    gb = np.broadcast_to(g[:, None], xy.shape)
+    a1, a2 = _area(xy, mid, gb), _area(xy, gb, m_prev)
+    c1, c2 = (xy + mid + gb) / 3.0, (xy + gb + m_prev) / 3.0
     centroid = (a1[..., None] * c1 + a2[..., None] * c2) / (a1 + a2)[..., None]
-    return MedianDualCells(
-        start,
-        end,
-        normal,
-        owner,
-        other,
-        seg_triangle,
+    return MedianDualPieces(
+        np.concatenate([med_start, pa, pm]),
+        np.concatenate([med_end, pm, pb]),
+        np.concatenate([med_normal, e_normal, e_normal]),
+        np.concatenate([med_owner, piece[t_idx, k], piece[t_idx, (k + 1) % 3]]),
+        np.concatenate([med_other, other_a, other_b]),
+        np.concatenate([np.repeat(np.arange(m), 3), t_idx, t_idx]),
         tri.ravel(),
         centroid.reshape(-1, 2),
-        np.repeat(area / 3.0, 3),
+        (a1 + a2).ravel(),
     )
 
 
-def _edge_triangles(tri: NDArray, edges: NDArray, n: int) -> NDArray:
-    """Index of the triangle that has each edge (b, 2) among its sides (boundary edges)."""
-    sides = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
-    key = np.sort(sides, axis=1) @ np.array([n, 1])
-    order = np.argsort(key)
-    wanted = np.sort(edges, axis=1) @ np.array([n, 1])
-    return np.tile(np.arange(len(tri)), 3)[order[np.searchsorted(key[order], wanted)]]
+def _unit_normal(start: NDArray, end: NDArray, towards: NDArray | None = None) -> NDArray:
+    """Unit normal of segments; right of start → end, or the side of ``towards`` if given."""
+    d = end - start
+    n = np.stack([d[:, 1], -d[:, 0]], axis=1)
+    if towards is not None:
+        n *= np.sign(np.einsum("sd,sd->s", n, towards - start))[:, None]
+    return n / np.linalg.norm(n, axis=1)[:, None]
+
+
+def _piece_of(tri: NDArray, piece: NDArray, t: NDArray, node: NDArray) -> NDArray:
+    """Piece of ``node`` in triangle ``t`` (entries with t < 0 are ignored)."""
+    t = np.maximum(t, 0)
+    return piece[t, np.argmax(tri[t] == node[:, None], axis=1)]
 
 
 def _area(p: NDArray, q: NDArray, s: NDArray) -> NDArray:
@@ -149,65 +173,94 @@ def _area(p: NDArray, q: NDArray, s: NDArray) -> NDArray:
     )
 
 
-def scni_rule(domain, shape: ShapeFunction, *, segment_points: int = 2) -> IntegrationRule:
-    """Nodal integration with r-weighted smoothed gradients on median-dual cells (module doc)."""
+SCNI_CELLS = ("node", "piece")
+
+
+def scni_rule(
+    domain, shape: ShapeFunction, *, cells: str = "node", segment_points: int = 2
+) -> IntegrationRule:
+    """SCNI with r-weighted smoothed gradients (module doc) on node cells or on their pieces."""
+    if cells not in SCNI_CELLS:
+        raise ValueError(f"cells = {cells!r} is not known: choose one of {SCNI_CELLS}")
     n = len(domain.nodes)
-    cells = median_dual_cells(domain)
+    pieces = median_dual_pieces(domain, interior_edges=cells == "piece")
+    n_pieces = len(pieces.piece_node)
+    cell_of_piece = pieces.piece_node if cells == "node" else np.arange(n_pieces)
+    n_cells = n if cells == "node" else n_pieces
     xi, wxi = segment_rule(segment_points)
-    d = cells.seg_end - cells.seg_start
-    length = np.linalg.norm(d, axis=1)
-    pts = cells.seg_start[:, None, :] + xi[None, :, None] * d[:, None, :]  # (S, g, 2)
-    w = (length[:, None] * wxi[None, :]) * pts[..., 0]  # ∫ (.) r dΓ
-    n_seg = len(length)
+    d = pieces.seg_end - pieces.seg_start
+    pts = pieces.seg_start[:, None, :] + xi[None, :, None] * d[:, None, :]  # (S, g, 2)
+    w = (np.linalg.norm(d, axis=1)[:, None] * wxi[None, :]) * pts[..., 0]  # ∫ (.) r dΓ
     seg_phi = shape(
         domain.nodes,
         pts.reshape(-1, 2),
         domain,
-        containing=np.repeat(cells.seg_triangle, segment_points),
-    ).values  # (S*g, n)
+        containing=np.repeat(pieces.seg_triangle, segment_points),
+    ).values
     piece_phi = shape(
         domain.nodes,
-        cells.piece_centroid,
+        pieces.piece_centroid,
         domain,
         containing=np.repeat(np.arange(len(domain.triangles)), 3),
-    ).values  # (P, n)
-    W = np.bincount(cells.piece_node, cells.piece_area * cells.piece_centroid[:, 0], minlength=n)
+    ).values
+    piece_volume = pieces.piece_area * pieces.piece_centroid[:, 0]
+    W = np.bincount(cell_of_piece, piece_volume, minlength=n_cells)
     if np.any(W <= 0.0):
         raise ValueError("a node lies in no kept triangle: SCNI needs every node in the domain")
-    rows = np.repeat(np.arange(n_seg), segment_points)
-    cols = np.arange(n_seg * segment_points)
-    owner = cells.seg_owner[rows]
-    other = cells.seg_other[rows]
-    inner = other >= 0
+    seg = np.repeat(np.arange(len(d)), segment_points)
+    cols = np.arange(len(seg))
+    owner = cell_of_piece[pieces.seg_owner[seg]]
+    inner = pieces.seg_other[seg] >= 0
+    other = cell_of_piece[pieces.seg_other[seg][inner]]
 
     def flux(component: NDArray) -> sp.csr_matrix:
         val = (w * component[:, None]).ravel()
-        r = np.concatenate([owner, other[inner]])
-        c = np.concatenate([cols, cols[inner]])
+        rows = np.concatenate([owner, other])
         v = np.concatenate([val, -val[inner]])
-        return sp.csr_matrix((v, (r, c)), shape=(n, len(cols))) @ seg_phi
+        c = np.concatenate([cols, cols[inner]])
+        return sp.csr_matrix((v, (rows, c)), shape=(n_cells, len(cols))) @ seg_phi
 
-    area_phi = (
-        sp.csr_matrix(
-            (cells.piece_area, (cells.piece_node, np.arange(len(cells.piece_node)))),
-            shape=(n, len(cells.piece_node)),
-        )
-        @ piece_phi
+    lump = sp.csr_matrix(
+        (pieces.piece_area, (cell_of_piece, np.arange(n_pieces))), shape=(n_cells, n_pieces)
     )
+    area_phi = lump @ piece_phi  # ∫_cell φ dA, one point per piece
     inv_w = sp.diags(1.0 / W)
-    grad_z = inv_w @ flux(cells.seg_normal[:, 1])
-    grad_r = inv_w @ (flux(cells.seg_normal[:, 0]) - area_phi)
-    hoop = inv_w @ area_phi
-    identity = sp.identity(n, format="csr")
+    grad_z = (inv_w @ flux(pieces.seg_normal[:, 1])).tocsr()
+    grad_r = (inv_w @ (flux(pieces.seg_normal[:, 0]) - area_phi)).tocsr()
+    hoop = (inv_w @ area_phi).tocsr()
+    if cells == "node":
+        points = domain.nodes
+        values = cell_map = sp.identity(n, format="csr")
+    else:
+        points, values = pieces.piece_centroid, piece_phi.tocsr()
+        cell_map = sp.csr_matrix(
+            (np.ones(n_pieces), (np.arange(n_pieces), pieces.piece_node)), shape=(n_pieces, n)
+        )
     return IntegrationRule(
-        domain.nodes,
+        points,
         W,
-        identity,
-        grad_r.tocsr(),
-        grad_z.tocsr(),
-        hoop.tocsr(),
-        True,
-        cells.piece_centroid,
-        cells.piece_area * cells.piece_centroid[:, 0],
+        values,
+        grad_r,
+        grad_z,
+        hoop,
+        cells == "node",
+        cell_map,
+        pieces.piece_centroid,
+        piece_volume,
         piece_phi.tocsr(),
     )
+
+
+def node_gradients(rule: IntegrationRule) -> tuple[sp.csr_matrix, sp.csr_matrix, sp.csr_matrix]:
+    """Node-cell smoothed (∂/∂r, ∂/∂z, ·/r) operators (n × n) of an SCNI rule.
+
+    For sub-cells the node's value is the W-weighted mean of its pieces: the smoothing over the
+    whole median-dual cell (interior half-edges cancel). Gauss rules have none: ValueError.
+    """
+    if rule.nodal:
+        return rule.grad_r, rule.grad_z, rule.hoop
+    if rule.cell_map is None:
+        raise ValueError("a Gauss rule has no nodal gradients: build an SCNI rule for them")
+    node_w = rule.cell_map.T @ rule.weights
+    mean = sp.diags(1.0 / node_w) @ rule.cell_map.T @ sp.diags(rule.weights)
+    return tuple((mean @ op).tocsr() for op in (rule.grad_r, rule.grad_z, rule.hoop))

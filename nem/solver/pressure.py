@@ -1,7 +1,7 @@
 """Discontinuous (C⁻¹) pressure spaces and their divergence operators G, with G v = ∫ q div v r dΩ.
 
-- ``"node"``: one pressure per node. With nodal integration (SCNI) it is constant on the node's
-  cell, so G is the cell's mass flux ∮ r v·n dΓ. With Gauss integration it is the seed's eq. 23,
+- ``"node"``: one pressure per node. With SCNI it is constant on the node's cell, so G is the
+  cell's mass flux ∮ r v·n dΓ. With Gauss integration it is the seed's eq. 23,
   p_h(x) = Σ_I p_I / n(x) over the n(x) natural neighbours of x.
 - ``"triangle"``: one pressure per α-shape triangle (the P1–P0 analogue); G is the exact
   axisymmetric mass flux ∮_∂T r v·n dΓ of each triangle (2-point Gauss per edge).
@@ -29,15 +29,23 @@ def divergence_matrix(kind: str, rule: IntegrationRule, domain, shape: ShapeFunc
     raise ValueError(f"pressure = {kind!r} is not known: choose one of {PRESSURES}")
 
 
-def _node_divergence(rule: IntegrationRule) -> sp.csr_matrix:
-    weighted_div = sp.diags(rule.weights) @ divergence_operator(rule)
-    if rule.nodal:
-        return weighted_div.tocsr()
+def node_pressure_basis(rule: IntegrationRule) -> sp.csr_matrix:
+    """Ψ (Q × n): the node pressures' values at the rule's points.
+
+    SCNI rules: constant on each node's cell (``rule.cell_map``). Gauss rules: the seed's
+    eq. 23, ψ_I(x) = 1/n(x) on the n(x) natural neighbours of x.
+    """
+    if rule.cell_map is not None:
+        return rule.cell_map
     support = rule.values.copy()
     support.data = (support.data > 0.0).astype(float)  # natural neighbours of each point
     support.eliminate_zeros()
-    psi = sp.diags(1.0 / np.asarray(support.sum(axis=1)).ravel()) @ support  # eq. 23
-    return (psi.T @ weighted_div).tocsr()
+    return (sp.diags(1.0 / np.asarray(support.sum(axis=1)).ravel()) @ support).tocsr()
+
+
+def _node_divergence(rule: IntegrationRule) -> sp.csr_matrix:
+    weighted_div = sp.diags(rule.weights) @ divergence_operator(rule)
+    return (node_pressure_basis(rule).T @ weighted_div).tocsr()
 
 
 def _triangle_divergence(domain, shape: ShapeFunction, points_per_edge: int = 2) -> sp.csr_matrix:

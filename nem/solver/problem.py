@@ -27,14 +27,18 @@ Field = Callable[[NDArray, NDArray], tuple[NDArray, NDArray]]  # (r, z) -> (f_r,
 
 @dataclass(frozen=True)
 class NemMethod:
-    """A NEM variant: interpolant, integration scheme, pressure space, α."""
+    """A NEM variant: interpolant, integration scheme, pressure space, α, pressure-jump δ.
+
+    The defaults are the scene defaults (``nem.scene.NemOptions``): Sibson, SCNI on sub-cells,
+    one pressure per node with δ = 0.01.
+    """
 
     interpolant: str = "sibson"
-    integration: str = "scni"
+    integration: str = "sscni"
     pressure: str = "node"
     gauss_order: int = 2
     alpha: float = 1.5
-    stabilisation: float = 0.0
+    stabilisation: float = 0.01
 
 
 @dataclass(frozen=True)
@@ -45,13 +49,28 @@ class NodeSolution:
     shape: Callable
 
 
+INTEGRATIONS = ("scni", "sscni", "gauss")
+
+
 def integration_rule(domain, method: NemMethod) -> IntegrationRule:
+    """The rule of ``method.integration``: SCNI on node cells, SCNI on sub-cells, or Gauss."""
     shape = SHAPE_FUNCTIONS[method.interpolant]
     if method.integration == "scni":
-        return scni_rule(domain, shape)
+        return scni_rule(domain, shape, cells="node")
+    if method.integration == "sscni":
+        return scni_rule(domain, shape, cells="piece")
     if method.integration == "gauss":
         return gauss_rule(domain, shape, method.gauss_order)
-    raise ValueError(f"integration = {method.integration!r} is not known: choose scni or gauss")
+    raise ValueError(
+        f"integration = {method.integration!r} is not known: choose one of {INTEGRATIONS}"
+    )
+
+
+def orientation_at_points(rule: IntegrationRule, a_nodes: NDArray) -> NDArray:
+    """a (Q, 3, 3) at the rule's points: constant on SCNI cells, interpolated (eq. 29) else."""
+    flat = a_nodes.reshape(len(a_nodes), 9)
+    op = rule.cell_map if rule.cell_map is not None else rule.values
+    return (op @ flat).reshape(-1, 3, 3)
 
 
 def solve_on_nodes(
@@ -90,10 +109,7 @@ def solve_on_nodes(
         mask, fn = traction
         edges = domain.boundary_edges[mask[domain.boundary_edges].all(axis=1)]
         load = traction_vector(nodes, edges, fn)
-    a_points = None
-    if Np > 0.0:
-        flat = a_nodes.reshape(n, 9)
-        a_points = (flat if rule.nodal else rule.values @ flat).reshape(-1, 3, 3)
+    a_points = orientation_at_points(rule, a_nodes) if Np > 0.0 else None
     dofs_all = np.concatenate(dofs) if dofs else np.zeros(0, int)
     uniq, first = np.unique(dofs_all, return_index=True)
     vals = np.concatenate(values)[first] if dofs else np.zeros(0)

@@ -17,15 +17,18 @@ from nem import exact
 from nem.errors import BlowUp, InputError
 from nem.geometry import alpha_shape
 from nem.geometry.delaunay import nodal_spacing
-from nem.interp import laplace, sibson
 from nem.io import Snapshot
 from nem.layout import initial_nodes
 from nem.physics import kinematics, orientation
 from nem.scene import Scene
-from nem.solver.integration import IntegrationRule, gauss_rule, scni_rule
+from nem.solver.integration import node_gradients, scni_rule
+from nem.solver.problem import (
+    SHAPE_FUNCTIONS,
+    NemMethod,
+    integration_rule,
+    orientation_at_points,
+)
 from nem.solver.stokes import StokesSolution, solve_stokes, traction_vector
-
-SHAPE_FUNCTIONS = {"sibson": sibson, "laplace": laplace}
 
 
 class NemStepper:
@@ -34,7 +37,11 @@ class NemStepper:
     def __init__(self, scene: Scene, *, solver: str = "nem", nodes: NDArray | None = None):
         self.scene = scene
         self.name = solver
-        self.shape = SHAPE_FUNCTIONS[scene.nem.interpolant]
+        o = scene.nem
+        self.method = NemMethod(
+            o.interpolant, o.integration, o.pressure, o.gauss_order, o.alpha, o.pressure_jump
+        )
+        self.shape = SHAPE_FUNCTIONS[o.interpolant]
         self.nodes = initial_nodes(scene.geometry) if nodes is None else np.array(nodes, float)
         n = len(self.nodes)
         self.on_plate = self.nodes[:, 1] == 0.0
@@ -80,10 +87,10 @@ class NemStepper:
             )
         t_geometry = time.perf_counter() - tic
         tic = time.perf_counter()
-        self.rule = self._integration_rule()
-        self.nodal_rule = self.rule if self.rule.nodal else None
-        if self.nodal_rule is None and self.evolve_orientation:
-            self.nodal_rule = scni_rule(self.domain, self.shape)
+        self.rule = integration_rule(self.domain, self.method)
+        self.gradient_rule = self.rule
+        if self.rule.cell_map is None and self.evolve_orientation:
+            self.gradient_rule = scni_rule(self.domain, self.shape)  # Gauss: nodal gradients
         t_shape = time.perf_counter() - tic
         self.solution = self._solve_stokes()
         self.timings = {
@@ -139,30 +146,22 @@ class NemStepper:
     # -- pieces ------------------------------------------------------------------------------
     def velocity_gradient(self) -> NDArray:
         """Nodal L (n, 3, 3) from the SCNI-smoothed gradients of the current velocity."""
-        rule, v = self.nodal_rule, self.solution.velocity
+        grad_r, grad_z, hoop = node_gradients(self.gradient_rule)
+        v = self.solution.velocity
         # hoop term: the smoothed (v_r / r)~ of SCNI, finite on the axis, passed as v_r with r = 1
         return kinematics.velocity_gradient(
             np.ones(len(v)),
-            rule.hoop @ v[:, 0],
-            rule.grad_r @ v[:, 0],
-            rule.grad_z @ v[:, 0],
-            rule.grad_r @ v[:, 1],
-            rule.grad_z @ v[:, 1],
+            hoop @ v[:, 0],
+            grad_r @ v[:, 0],
+            grad_z @ v[:, 0],
+            grad_r @ v[:, 1],
+            grad_z @ v[:, 1],
         )
-
-    def _integration_rule(self) -> IntegrationRule:
-        opts = self.scene.nem
-        if opts.integration == "scni":
-            return scni_rule(self.domain, self.shape)
-        return gauss_rule(self.domain, self.shape, opts.gauss_order)
 
     def _solve_stokes(self) -> StokesSolution:
         s, rule = self.scene, self.rule
         n = len(self.nodes)
-        a_points = None
-        if s.suspension.Np > 0.0:
-            a_flat = self.a.reshape(n, 9)
-            a_points = (a_flat if rule.nodal else rule.values @ a_flat).reshape(-1, 3, 3)
+        a_points = orientation_at_points(rule, self.a) if s.suspension.Np > 0.0 else None
         rho_w2 = s.fluid.density * s.fluid.omega**2
         force = (rho_w2 * rule.source_points[:, 0], np.zeros(len(rule.source_points)))
         dofs = [np.flatnonzero(self.on_plate), n + np.flatnonzero(self.on_plate)]
@@ -198,6 +197,7 @@ class NemStepper:
             a_points=a_points,
             closure=s.suspension.closure,
             load=load,
+            stabilisation=self.method.stabilisation,
         )
 
     def _move(self, start: NDArray, dt: float, velocity: NDArray) -> None:

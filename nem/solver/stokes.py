@@ -84,7 +84,8 @@ def solve_stokes(
     load : extra right-hand side (2n,), e.g. from ``traction_vector``.
     pressure_mean_zero : add a multiplier fixing ∫ p r dΩ = 0 (all-Dirichlet problems).
     stabilisation : δ of the pressure-jump term −(δ/η) Σ_e |e|² r_e [p]_e [q]_e over the
-        Delaunay edges joining two node pressures (node pressure only; 0 = none).
+        Delaunay edges joining two node pressures (node pressure only, ignored for triangle
+        pressure; 0 = none).
     """
     n = len(domain.nodes)
     tic = time.perf_counter()
@@ -106,10 +107,13 @@ def solve_stokes(
     rhs_v = f[free] - k[free] @ prescribed
     rhs_p = g @ prescribed
     keep = np.flatnonzero(np.asarray(abs(g_f).sum(axis=1)).ravel() > 0.0)
-    g_f, rhs_p = g_f[keep], rhs_p[keep]
+    # unknown p̃ = p / s with s = η / ℓ (ℓ the mean spacing): both blocks then scale alike, which
+    # keeps the LU accurate (G ~ r ℓ against K ~ η r)
+    s = eta / np.sqrt(domain.area / n)
+    g_f, rhs_p = s * g_f[keep], s * rhs_p[keep]
     c = None
-    if stabilisation > 0.0:
-        c = pressure_jump_matrix(domain, stabilisation / eta)[keep][:, keep]
+    if stabilisation > 0.0 and pressure == "node":  # jumps between node pressures
+        c = s**2 * pressure_jump_matrix(domain, stabilisation / eta)[keep][:, keep]
     blocks = [[k_ff, -g_f.T], [-g_f, -c if c is not None else None]]
     rhs = [rhs_v, rhs_p]
     if pressure_mean_zero:
@@ -130,7 +134,7 @@ def solve_stokes(
     v = prescribed.copy()
     v[free] = x[: len(free)]
     p = np.zeros(g.shape[0])
-    p[keep] = x[len(free) : len(free) + len(keep)]
+    p[keep] = s * x[len(free) : len(free) + len(keep)]
     info = {
         "n_velocity_dofs": int(len(free)),
         "n_pressure_dofs": int(len(keep)),
