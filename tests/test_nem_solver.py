@@ -189,3 +189,13 @@ def test_summary_schema_of_a_written_run(tmp_path):
     record = summary["steps"][1]
     for key in ("h_axis", "volume", "max_speed", "min_eig_a", "max_eig_a", "n_nodes", "wall_s"):
         assert np.isfinite(record[key])
+
+
+def test_a_time_step_far_too_large_stops_with_the_reason():
+    scene = load_scene("scenes/flat_film.toml").with_overrides(
+        {"geometry.nodes": 200, "time.dt": 100.0, "time.steps": 1}
+    )
+    result = run(scene, NemStepper(scene), None, progress=False)
+    assert result.status == "failed"
+    assert "spacings in one step" in result.reason
+    assert len(result.records) == 1  # step 0 is kept

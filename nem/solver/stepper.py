@@ -31,6 +31,11 @@ from nem.solver.problem import (
 from nem.solver.stokes import StokesSolution, solve_stokes, traction_vector
 
 
+# A node moving further than this many initial spacings in one step tangles the cloud: the
+# α-shape of the next step would be meaningless, so the run stops with the reason instead.
+MAX_STEP_SPACINGS = 5.0
+
+
 class NemStepper:
     """One NEM discretisation of one scene (driver protocol: see ``nem.driver``)."""
 
@@ -202,6 +207,12 @@ class NemStepper:
 
     def _move(self, start: NDArray, dt: float, velocity: NDArray) -> None:
         """x ← start + dt v; nodes reaching the plate are put on it and stick."""
+        jump = dt * np.abs(velocity).max() / self.spacing
+        if not jump <= MAX_STEP_SPACINGS:  # also catches NaN
+            raise BlowUp(
+                f"nodes would move {jump:.3g} spacings in one step (limit {MAX_STEP_SPACINGS}): "
+                f"Δt = {dt:g} s is too large for this flow"
+            )
         moved = start + dt * velocity
         landed = moved[:, 1] <= 0.0
         moved[landed, 1] = 0.0
