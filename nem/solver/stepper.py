@@ -30,7 +30,6 @@ from nem.solver.problem import (
 )
 from nem.solver.stokes import StokesSolution, solve_stokes, traction_vector
 
-
 # A node moving further than this many initial spacings in one step tangles the cloud: the
 # α-shape of the next step would be meaningless, so the run stops with the reason instead.
 MAX_STEP_SPACINGS = 5.0
