@@ -1,5 +1,8 @@
 """Step and solve times at growing sizes: NEM (paper drop) and FEM (flat film), one run.
 
+Shape functions: points per second of Sibson and Laplace (values + both gradients) beside
+scipy's LinearNDInterpolator (values only) on the same points (``verification.bench_interp``).
+
 NEM: one time step of the paper drop split into geometry (Delaunay + α-shape), shape functions
 (integration rule: Sibson/Laplace evaluation and SCNI smoothing), assembly and solve.
 FEM: assembly and SuperLU solve per element pair (``verification.bench_fem``).
@@ -10,7 +13,7 @@ from __future__ import annotations
 import os
 import sys
 
-from verification import bench_fem, bench_nem
+from verification import bench_fem, bench_interp, bench_nem
 from verification.report import Report
 
 GOALS_S = {1000: 0.1, 10000: 1.5, 100000: 20.0}  # issue 4: time per step goals
@@ -24,6 +27,40 @@ def run(report: Report) -> None:
         f"Measured in this run on {os.cpu_count()} cores. NEM: one step of the paper drop "
         "(scenes/paper_drop.toml with `geometry.nodes` set). FEM: one flat-film solve."
     )
+    interp_rows = []
+    for n in [1000, 10000] if report.quick else [1000, 10000, 100000]:
+        print(f"  bench_interp {n} nodes", file=sys.stderr, flush=True)
+        r = bench_interp.bench(n, 20_000 if report.quick else 200_000, 1 if report.quick else 2)
+        p = r["points_per_s"]
+        interp_rows.append(
+            [
+                r["nodes"],
+                p["sibson"],
+                p["laplace"],
+                p["linear_nd"],
+                r["ratio_to_linear_nd"]["sibson"],
+            ]
+        )
+        for k in ("sibson", "laplace", "linear_nd"):
+            report.figure(f"performance.interp.{n}.{k}_points_per_s", p[k])
+    report.text("Shape functions (one process, points/s of wall time):")
+    report.table(
+        [
+            "nodes",
+            "Sibson pts/s",
+            "Laplace pts/s",
+            "LinearND pts/s (values only)",
+            "Sibson/LinearND",
+        ],
+        interp_rows,
+    )
+    at_1e4 = [row for row in interp_rows if row[0] >= 8000][:1]
+    if at_1e4:
+        rate = at_1e4[0][1]
+        report.text(
+            f"Target at 10⁴ nodes: 2·10⁵ points/s for values + gradients; measured "
+            f"{rate:.3g} ({'met' if rate >= 2e5 else 'missed'})."
+        )
     rows = []
     for n in nem_sizes:
         print(f"  bench_nem {n} nodes", file=sys.stderr, flush=True)
