@@ -81,6 +81,7 @@ def run(report: Report) -> None:
             )
     if verdicts:
         report.text("\n".join(f"- {v}" for v in verdicts))
+    _coupling_cost(report)
     fem_rows = []
     for pair in bench_fem.PER_QUAD:
         for target in fem_targets:
@@ -91,3 +92,26 @@ def run(report: Report) -> None:
             report.figure(f"{key}.assembly_s", r["assembly_s"])
             report.figure(f"{key}.solve_s", r["solve_s"])
     report.table(["pair", "unknowns", "assembly s", "solve s", "status"], fem_rows)
+
+
+def _coupling_cost(report: Report) -> None:
+    """What a Newtonian scene saves: the same drop with Np = 0 (no coupling, a not evolved)."""
+    from nem.driver import run as run_scene
+    from nem.scene import load_scene
+    from nem.solver.stepper import NemStepper
+
+    steps = 5 if report.quick else 30
+    rows = []
+    for name in ("newtonian_drop", "paper_drop"):
+        scene = load_scene(f"scenes/{name}.toml").with_overrides({"time.steps": steps})
+        print(f"  coupling cost: {name}", file=sys.stderr, flush=True)
+        records = run_scene(scene, NemStepper(scene), None, progress=False).records[1:]
+        mean = {k: sum(r[k] for r in records) / len(records) for k in ("wall_s", "assembly_s")}
+        rows.append([name, scene.suspension.Np, mean["wall_s"], mean["assembly_s"]])
+        report.figure(f"performance.coupling.{name}.step_s", mean["wall_s"])
+    report.text(
+        f"A scene skips what it does not need: the drop with N_p = 0 takes {rows[0][2]:.3f} s "
+        f"per step against {rows[1][2]:.3f} s with N_p = 7 (orientation evolved and coupled), "
+        f"{rows[1][2] / rows[0][2]:.2f}× ({steps} steps each)."
+    )
+    report.table(["scene", "Np", "s per step", "assembly s per step"], rows)
