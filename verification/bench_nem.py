@@ -39,7 +39,7 @@ def bench(nodes: int, scene_path: str = "scenes/paper_drop.toml") -> dict:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("out", nargs="?", default="reports/bench_nem.json")
+    parser.add_argument("out", nargs="?", default="out/bench_nem.json")
     parser.add_argument("--sizes", nargs="+", type=int, default=[1000, 10000, 100000])
     args = parser.parse_args(argv)
     rows = []
