@@ -12,7 +12,7 @@ Usage::
 
     python -m verification.bench_interp [OUT.json] [--points N] [--repeat R] [--sizes n ...]
 
-Prints a table and writes JSON to OUT (default ``reports/bench_interp.json``).
+Prints a table and writes JSON to OUT (default ``out/bench_interp.json``).
 """
 
 from __future__ import annotations
