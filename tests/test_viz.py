@@ -189,3 +189,16 @@ def test_unknown_option_names_the_value(run: Path, call, value: str) -> None:
     mesh = script("_series").read_series(run / "series.pvd")[0].load()
     with pytest.raises(ValueError, match=value):
         call(script("orientation"), script("_fields"), mesh)
+
+
+def test_revolved_field_sits_on_the_points_it_belongs_to(run: Path) -> None:
+    # every point of the swept surface lies at (r, z) of some section point and must carry
+    # that point's value: a field attached to renumbered points would not
+    mesh = script("_series").read_series(run / "series.pvd")[-1].load()
+    solid = script("revolve").revolve(mesh, "v_r", angle=90.0, resolution=6)
+    values = script("_fields").scalar(mesh, "v_r")[0]
+    x = np.asarray(solid.points)
+    rz = np.column_stack([np.hypot(x[:, 0], x[:, 2]), x[:, 1]])
+    section = np.asarray(mesh.points)[:, :2]
+    nearest = np.argmin(((rz[:, None, :] - section[None, :, :]) ** 2).sum(axis=2), axis=1)
+    np.testing.assert_allclose(solid.point_data["v_r"], values[nearest], rtol=1e-12, atol=1e-15)

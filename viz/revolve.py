@@ -39,9 +39,12 @@ def revolve(
     """
     if not 0.0 < angle <= 360.0:
         raise ValueError(f"angle must be in (0, 360] degrees, got {angle}")
-    surface = section(mesh, zscale).extract_surface(algorithm="dataset_surface")
-    surface.point_data.clear()
-    surface.point_data[field] = scalar(mesh, field)[0]
+    flat = section(mesh, zscale)
+    flat.point_data.clear()
+    # attach the field before extract_surface: the surface renumbers the points and carries
+    # point data along, so values assigned afterwards would land on the wrong points
+    flat.point_data[field] = scalar(mesh, field)[0]
+    surface = flat.extract_surface(algorithm="dataset_surface")
     return surface.extrude_rotate(
         resolution=resolution, angle=angle, capping=angle < 360.0, rotation_axis=(0, 1, 0)
     )
