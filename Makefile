@@ -1,5 +1,5 @@
 # Two commands do everything on a fresh machine (Python ≥ 3.11, pip, gcc):
-#   make verify   — set up, run the verification studies, write reports/
+#   make verify   — set up, run the verification studies (reports/) and the slow test suites
 #   make test     — set up, run the fast test suite
 PYTHON ?= python3
 VENV   := .venv
@@ -27,6 +27,7 @@ test-slow: $(STAMP)
 # one BLAS thread: on 2 cores a multithreaded OpenBLAS competes with itself and timings jump
 verify: $(STAMP)
 	OPENBLAS_NUM_THREADS=1 $(PY) -m verification $(if $(QUICK),--quick,)
+	$(PY) -m pytest -m slow
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .

@@ -39,6 +39,11 @@ CASES = [
     ("manufactured", "fem_p1p0_stab", "pressure_l2", 1, 6e-2),
     ("manufactured", "nem_gauss", "velocity_l2", 2, 1e-3),
     ("manufactured", "nem_gauss", "velocity_h1", 1, 3e-2),
+    ("manufactured", "nem", "velocity_l2", 2, 1e-3),
+    ("manufactured", "nem", "velocity_h1", 1, 3e-2),
+    ("manufactured", "nem", "pressure_l2", 1, 6e-2),
+    ("quadratic", "nem", "velocity_h1", 1, 3e-2),
+    ("manufactured", "nem_laplace", "velocity_h1", 1, 3e-2),
 ]
 
 KNOWN = [
@@ -51,17 +56,17 @@ KNOWN = [
         ),
     ),
     pytest.param(
-        "manufactured", "nem", "velocity_h1", 1, 3e-2,
+        "manufactured", "nem_scni", "velocity_h1", 1, 3e-2,
         marks=pytest.mark.xfail(
             strict=True,
-            reason="NEM SCNI: H¹ error does not decrease (0.10, 0.067, 0.10 at nz 4, 8, 16); "
-            "errors concentrate on the axis nodes",
+            reason="SCNI with one cell per node: H¹ error does not decrease (0.10, 0.067, 0.10 "
+            "at nz 4, 8, 16); errors concentrate on the axis nodes (sub-cells cure it)",
         ),
     ),
     pytest.param(
-        "quadratic", "nem", "velocity_h1", 1, 3e-2,
+        "quadratic", "nem_scni", "velocity_h1", 1, 3e-2,
         marks=pytest.mark.xfail(
-            strict=True, reason="NEM SCNI: v_z = r² H¹ error stalls near 0.046 (axis nodes)"
+            strict=True, reason="SCNI, one cell per node: v_z = r² H¹ error stalls near 0.046"
         ),
     ),
     pytest.param(

@@ -197,5 +197,5 @@ def test_a_time_step_far_too_large_stops_with_the_reason():
     )
     result = run(scene, NemStepper(scene), None, progress=False)
     assert result.status == "failed"
-    assert "spacings in one step" in result.reason
+    assert "spacings in one move" in result.reason
     assert len(result.records) == 1  # step 0 is kept

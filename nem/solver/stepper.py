@@ -209,8 +209,8 @@ class NemStepper:
         jump = dt * np.abs(velocity).max() / self.spacing
         if not jump <= MAX_STEP_SPACINGS:  # also catches NaN
             raise BlowUp(
-                f"nodes would move {jump:.3g} spacings in one step (limit {MAX_STEP_SPACINGS}): "
-                f"Δt = {dt:g} s is too large for this flow"
+                f"nodes would move {jump:.3g} spacings in one move of {dt:g} s "
+                f"(limit {MAX_STEP_SPACINGS}): the time step is too large for this flow"
             )
         moved = start + dt * velocity
         landed = moved[:, 1] <= 0.0
