@@ -20,7 +20,7 @@ from fem_baseline.quality import mesh_quality, signed_areas
 from fem_baseline.stokes import StokesSolution, solve_stokes
 from nem import exact
 from nem.errors import BlowUp
-from nem.io import Snapshot
+from nem.io import Snapshot, header_for
 from nem.physics import kinematics, orientation
 from nem.scene import Scene
 
@@ -68,17 +68,8 @@ class FemStepper:
     # -- driver protocol -------------------------------------------------------------------
     def header(self) -> dict:
         """Solver name, physical parameters and the resolved scene (for ``summary.json``)."""
-        f, s = self.scene.fluid, self.scene.suspension
         return {
-            "solver": self.name,
-            "parameters": {
-                "viscosity": f.viscosity,
-                "density": f.density,
-                "omega": f.omega,
-                "Np": s.Np,
-                "Dr": s.Dr,
-                "k": s.k,
-            },
+            **header_for(self.scene, self.name),
             "fem": {
                 "pair": self.pair.name,
                 "mesh": self.scene.fem.mesh,
@@ -87,7 +78,6 @@ class FemStepper:
                 "n_vertices": int(self.mesh.nvertices),
                 "n_triangles": int(self.mesh.nelements),
             },
-            "scene": self.scene.to_dict(),
         }
 
     def solve(self) -> None:

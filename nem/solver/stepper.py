@@ -8,6 +8,7 @@ is solved on the new cloud. A node that reaches the plate is put on it and stick
 
 from __future__ import annotations
 
+import dataclasses
 import time
 
 import numpy as np
@@ -17,7 +18,7 @@ from nem import exact
 from nem.errors import BlowUp, InputError
 from nem.geometry import alpha_shape
 from nem.geometry.delaunay import nodal_spacing
-from nem.io import Snapshot
+from nem.io import Snapshot, header_for
 from nem.layout import initial_nodes
 from nem.physics import kinematics, orientation
 from nem.scene import Scene
@@ -62,19 +63,7 @@ class NemStepper:
 
     # -- driver protocol -------------------------------------------------------------------
     def header(self) -> dict:
-        s = self.scene
-        return {
-            "solver": self.name,
-            "parameters": {
-                "viscosity": s.fluid.viscosity,
-                "density": s.fluid.density,
-                "omega": s.fluid.omega,
-                "Np": s.suspension.Np,
-                "Dr": s.suspension.Dr,
-                "k": s.suspension.k,
-            },
-            "scene": s.to_dict(),
-        }
+        return {**header_for(self.scene, self.name), "nem": dataclasses.asdict(self.method)}
 
     def solve(self) -> None:
         """Geometry, shape functions, assembly and solve on the current cloud."""
