@@ -181,8 +181,6 @@ def run(report) -> None:
         fig, axes = plt.subplots(1, 3, figsize=(12, 3.6))
         for ax, key in zip(axes, NORMS, strict=True):
             for method in METHODS:
-                if method == "nem_scni":
-                    continue  # the same configuration as "nem"
                 res = results[(name, method)]
                 err = np.asarray(res[key], float)
                 ok = np.isfinite(err) & (err > 0)
@@ -198,8 +196,7 @@ def run(report) -> None:
         report.plot(
             fig,
             f"convergence_{name}.png",
-            f"h-refinement on {name}: relative errors, observed rates in the legend "
-            "(nem_scni = nem, not drawn twice).",
+            f"h-refinement on {name}: relative errors, observed rates in the legend ",
         )
         plt.close(fig)
 

@@ -146,10 +146,8 @@ def _sweep(report, kind: str, amplitudes, make, nz: int, methods) -> dict:
             "error_growth": float(v[-1] / v[0]),
             "h1_growth": float(h1[-1] / h1[0]),
         }
-        names = ("nem", "nem_scni") if m == "nem" else (m,)
-        for name in names:
-            for key, value in summary[m].items():
-                report.figure(f"distortion.{kind}.{name}.{key}", value)
+        for key, value in summary[m].items():
+            report.figure(f"distortion.{kind}.{m}.{key}", value)
     qs, ns, qc, nc, qn = quality[-1]
     report.figure(f"distortion.{kind}.fem_structured.min_angle_max", qs)
     report.figure(f"distortion.{kind}.fem_criss_cross.min_angle_max", qc)
@@ -391,7 +389,7 @@ def run(report) -> None:
     nz = 4 if report.quick else 8
     shears = (0.0, 0.5, 0.9) if report.quick else (0.0, 0.2, 0.4, 0.6, 0.8, 0.9, 0.95)
     jitters = (0.0, 0.2, 0.4) if report.quick else (0.0, 0.1, 0.2, 0.3, 0.4, 0.45)
-    methods = tuple(m for m in METHODS if m != "nem_scni")  # nem_scni is nem
+    methods = METHODS
     h = H / nz
     report.section("Mesh distortion")
     report.text(
@@ -401,8 +399,7 @@ on the plate, symmetry on the axis, exact traction on top and side, body force �
 layers, nodes distorted progressively. FEM keeps the connectivity of its undistorted mesh
 (structured, criss-cross for plain P1–P0), so its elements distort; NEM gets the same vertices and
 re-triangulates them (Delaunay / α-shape). Errors are relative velocity L2 (and H1) errors against
-the exact solution; `error_growth` = error at the largest distortion / undistorted error. `nem`
-and `nem_scni` are the same method (Sibson SCNI), reported under both names.
+the exact solution; `error_growth` = error at the largest distortion / undistorted error.
 
 **(a) shear** r' = r + γ (z/H) R sin(π r/R)/π (sides stay in place; ∂r'/∂r ≥ 1 − γ, so the map
 stays invertible for γ < 1 while the cells near (R, H) are squeezed by 1 − γ), γ ∈ {shears}.

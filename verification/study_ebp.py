@@ -30,26 +30,21 @@ from nem.solvers import make_stepper
 from verification.methods import METHODS
 
 SCENES = Path(__file__).resolve().parents[1] / "scenes"
-# method -> (solver name, scene overrides). gauss_order 2 as in verification.methods (the
-# scene's default gauss_order = 3 has no triangle rule: see the report of this study's author).
+# method -> (solver name, scene overrides); "nem" is the scene's default NEM.
 SOLVERS = {
-    "nem_scni": ("nem", {"nem.interpolant": "sibson", "nem.integration": "scni"}),
-    "nem_gauss": ("nem", {"nem.integration": "gauss", "nem.gauss_order": 2}),
-    "nem_laplace": ("nem", {"nem.interpolant": "laplace", "nem.integration": "scni"}),
+    # the same variants as verification.methods.NEM_METHODS
+    "nem_scni": ("nem", {"nem.integration": "scni", "nem.pressure_jump": 0.0}),
+    "nem_gauss": (
+        "nem",
+        {"nem.integration": "gauss", "nem.gauss_order": 2, "nem.pressure_jump": 0.0},
+    ),
+    "nem_laplace": ("nem", {"nem.interpolant": "laplace"}),
     "fem_p1p0": ("fem-p1p0", {"fem.mesh": "criss-cross"}),
     "fem_p1p0_stab": ("fem-p1p0-stab", {}),
     "fem_p2p1": ("fem-p2p1", {}),
 }
 TARGET = 1e-3  # the issue's accuracy target for the EBP thinning
 DROP_FRACTION = 0.5  # run the drop to this fraction of the EBP crossing time
-
-
-def _alias(scene) -> dict[str, str]:
-    """ "nem" is the scene's default NEM; it is nem_scni when the defaults say so (run once)."""
-    n = scene.nem
-    if (n.interpolant, n.integration, n.pressure) == ("sibson", "scni", "node"):
-        return {"nem": "nem_scni"}
-    return {}
 
 
 def solver_for(method: str, scene) -> tuple[str, dict]:
@@ -83,11 +78,6 @@ def _axis_top_vz(snap) -> float:
     return float(snap.point_data["velocity"][top, 2])
 
 
-def canonical(method: str, scene_file: str = "flat_film.toml") -> str:
-    """The method actually run for ``method`` ("nem" → "nem_scni" when they coincide)."""
-    return _alias(load_scene(SCENES / scene_file)).get(method, method)
-
-
 def _run(scene_file: str, method: str, overrides: dict, label: str):
     base = load_scene(SCENES / scene_file)
     solver, extra = solver_for(method, base)
@@ -110,7 +100,7 @@ def _run(scene_file: str, method: str, overrides: dict, label: str):
 
 def film_run(method: str, nodes: int, steps: int, dt: float) -> dict:
     """One flat-film run; errors of h_axis at the end and of the initial thinning rate."""
-    return _film_run(canonical(method), nodes, steps, dt)
+    return _film_run(method, nodes, steps, dt)
 
 
 @cache
@@ -149,7 +139,7 @@ def _film_run(method: str, nodes: int, steps: int, dt: float) -> dict:
 
 def drop_run(method: str, ratio: float, nodes: int, steps: int) -> dict:
     """A thin Gaussian drop H = ratio · w to DROP_FRACTION of the crossing time."""
-    return _drop_run(canonical(method, "newtonian_drop.toml"), ratio, nodes, steps)
+    return _drop_run(method, ratio, nodes, steps)
 
 
 @cache
@@ -202,20 +192,13 @@ def run(report) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    alias = _alias(load_scene(SCENES / "flat_film.toml"))
     nodes_list, steps, dt = film_settings(report.quick)
     report.section("Emslie–Bonner–Peck thinning (study 3)")
     report.text(__doc__.split("\n\n", 1)[1])
     report.text(
         f"Flat film: nodes ≈ {list(nodes_list)}, {steps} steps of Δt = {dt:g} s (t_end = "
-        f"{steps * dt:g} s), midpoint update. "
-        + (
-            "`nem` (the scene default: Sibson, SCNI, node pressure) is the same configuration "
-            "as `nem_scni`: it is run once and reported under both names. "
-            if alias
-            else ""
-        )
-        + f"Target: relative error < {TARGET:g}."
+        f"{steps * dt:g} s), midpoint update. `nem` is the scene default (Sibson, SCNI on "
+        f"sub-cells, node pressure with δ = 0.01). Target: relative error < {TARGET:g}."
     )
     film = {m: [film_run(m, n, steps, dt) for n in nodes_list] for m in METHODS}
     rows, meets, misses = [], [], []
@@ -314,8 +297,6 @@ def run(report) -> None:
 
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 3.8))
     for m in METHODS:
-        if m in alias:
-            continue
         c = film[m]
         ax1.loglog([x["nodes"] for x in c], [x["rel_error"] for x in c],
                    "o-", ms=3, label=m)  # fmt: skip

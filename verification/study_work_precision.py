@@ -162,15 +162,13 @@ def run(report) -> None:
     report.text("Which method reaches 1e-3 first:\n" + "\n".join(lines))
     report.text(
         "Wall times are measured on a shared 2-core machine while other work runs: read them as "
-        "ratios of a few × at best. `nem` and `nem_scni` are the same configuration (one run)."
+        "ratios of a few × at best."
     )
     print(f"  work_precision: {len(lines)} problems", file=sys.stderr, flush=True)
 
     fig, axes = plt.subplots(1, len(pts), figsize=(4.2 * len(pts), 3.8))
     for ax, (prob, per_method) in zip(np.atleast_1d(axes), pts.items(), strict=True):
         for m, p in per_method.items():
-            if m == "nem_scni":
-                continue
             p = sorted((w, e) for w, e in p if np.isfinite(e) and e > 0)
             if p:
                 ax.loglog(*zip(*p, strict=True), "o-", ms=3, label=m)
