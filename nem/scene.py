@@ -29,7 +29,9 @@ Sections and fields (``*`` = required; defaults otherwise)
     ``gauss_order`` integer in [1, 5] (default 3); ``pressure`` ``"node"`` | ``"triangle"``
     (default ``"node"``); ``pressure_jump`` >= 0, δ of the pressure-jump stabilisation
     (default 0.01, node pressure only); ``alpha`` > 0, α-shape circumradius limit as a multiple
-    of the initial nodal spacing (default 1.5).
+    of the initial nodal spacing (default 1.5); ``split_length`` >= 0: a material edge stretched
+    beyond this multiple of the initial spacing gets a new node at its midpoint (default 2.0;
+    0 never inserts).
 ``[fem]``
     ``mesh`` ``"structured"`` | ``"criss-cross"`` (default ``"structured"``); ``smoothing``
     ``"laplacian"`` | ``"harmonic"`` (default ``"laplacian"``); ``penalty`` >= 0, dimensionless
@@ -400,6 +402,7 @@ class NemOptions(_Section):
     gauss_order: int = _field(_Integer(1, 5), default=3)
     pressure: str = _field(_Choice(PRESSURES), default="node")
     pressure_jump: float = _field(_Number(ge=0, le=100), default=0.01)
+    split_length: float = _field(_Number(ge=0, le=100), default=2.0)
     alpha: float = _field(_Number(gt=0, le=100), default=1.5)
 
 

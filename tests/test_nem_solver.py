@@ -199,3 +199,28 @@ def test_a_time_step_far_too_large_stops_with_the_reason():
     assert result.status == "failed"
     assert "spacings in one move" in result.reason
     assert len(result.records) == 1  # step 0 is kept
+
+
+def test_stretched_material_edges_get_new_nodes(monkeypatch):
+    from nem.solver.stokes import StokesSolution
+
+    scene = load_scene("scenes/paper_drop.toml").with_overrides({"geometry.nodes": 200})
+    stepper = NemStepper(scene)
+    stepper.solve()
+    n0, r_max = len(stepper.nodes), stepper.nodes[:, 0].max()
+    # a pure radial stretch that doubles r in one step: every radial edge grows twice as long
+    x = stepper.nodes
+    stretch = np.column_stack([x[:, 0] / scene.time.dt, np.zeros(n0)])
+    monkeypatch.setattr(stepper, "solution", StokesSolution(stretch, np.zeros(n0), np.zeros(n0)))
+    monkeypatch.setattr(
+        stepper, "_move", lambda start, dt, v: setattr(stepper, "nodes", start + dt * v)
+    )  # the 5-spacing guard would (rightly) refuse this artificial step
+    stepper.advance(scene.time.dt)
+    n1 = len(stepper.nodes)
+    assert n1 > n0
+    assert stepper.nodes[:, 0].max() == pytest.approx(2 * r_max)
+    eig = np.linalg.eigvalsh(stepper.a)
+    assert eig.min() >= -1e-12 and np.allclose(np.trace(stepper.a, axis1=1, axis2=2), 1.0)
+    new = np.arange(n0, n1)
+    assert np.all(stepper.nodes[new[stepper.on_plate[new]], 1] == 0.0)
+    assert stepper.on_plate[new].any() and stepper.on_axis[new].sum() == 0

@@ -610,28 +610,33 @@ def _long_run(report, drop, n_nodes: int, quick: bool) -> dict:
         f"(t = {steps * dt:g} s, {steps / drop.time.steps:.3g}× the paper's run), {n_nodes} "
         f"nodes, {' and '.join(solvers)} (FEM: the cheapest pair, ALE without remeshing; QUICK "
         "runs NEM only). The "
-        "film thins and spreads radially; without node insertion the radial spacing grows "
-        "against the fixed α·h of the α-shape (DESIGN §3), so the run is expected to stop "
-        "where the film tears."
+        "film thins and spreads radially, so the radial spacing grows against the fixed α·h "
+        "of the α-shape (DESIGN §3). NEM inserts a node on every material edge longer than "
+        f"`nem.split_length` = {drop.nem.split_length:g} spacings; the run also shows what "
+        "happens without it (split_length = 0)."
     )
     rows, out = [], {}
-    for solver in solvers:
-        scene = drop.with_overrides({"geometry.nodes": n_nodes, "time.steps": steps})
-        s, records = run_case(f"long run {solver}", scene, solver=solver)
+    cases = [(solver, {}) for solver in solvers] + [("nem", {"nem.split_length": 0.0})]
+    for solver, extra in cases:
+        scene = drop.with_overrides({"geometry.nodes": n_nodes, "time.steps": steps, **extra})
+        label = solver if not extra else f"{solver}, no node insertion"
+        s, records = run_case(f"long run {label}", scene, solver=solver)
         key = (
-            "stability.long_run"
+            ("stability.long_run" if not extra else "stability.long_run.no_insertion")
             if solver == "nem"
             else f"stability.long_run.{solver.replace('-', '_')}"
         )
+        if records:
+            report.figure(f"{key}.n_nodes_end", records[-1]["n_nodes"])
         _emit(report, key, s)
         report.figure(f"{key}.reason", s["reason"])
         report.figure(f"{key}.t_end", s["t_end"])
         h0 = records[0]["h_axis"] if records else math.nan
         report.figure(f"{key}.h_axis_ratio_end", s["h_axis_end"] / h0)
-        out[solver] = (s, records)
+        out[label] = (s, records)
         rows.append(
             [
-                solver,
+                label,
                 s["steps_done"],
                 s["t_end"],
                 _outcome(s, steps),

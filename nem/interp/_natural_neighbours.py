@@ -171,7 +171,8 @@ def cavities(
     containing : numpy.ndarray, shape (N,), optional
         Index into ``domain.triangles`` of a kept triangle containing each point, when the
         caller knows it (integration points are built triangle by triangle): skips the point
-        location, which is the slow part for points on the hull's edges. Checked.
+        location, which is the slow part for points on the hull's edges. Checked; a point found
+        outside its triangle is located as usual.
 
     Returns
     -------
@@ -203,7 +204,12 @@ def cavities(
         if domain is None:
             raise InputError("containing triangles can only be given with an α-shape domain")
         t0 = np.asarray(containing, dtype=np.intp).copy()
-        t0[_barycentric(mesh.nodes, mesh.triangles[t0], x).min(axis=1) < -LOCATE_TOL] = -1
+        # a point built inside a sliver triangle can come out a hair outside it: locate those
+        miss = np.flatnonzero(
+            _barycentric(mesh.nodes, mesh.triangles[t0], x).min(axis=1) < -LOCATE_TOL
+        )
+        if len(miss):
+            t0[miss] = _locate(mesh, x[miss])
     outside = np.flatnonzero(t0 < 0)
     if len(outside):
         i = int(outside[0])

@@ -13,6 +13,7 @@ import time
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.spatial import cKDTree
 
 from nem import exact
 from nem.errors import BlowUp, InputError
@@ -80,10 +81,13 @@ class NemStepper:
             )
         t_geometry = time.perf_counter() - tic
         tic = time.perf_counter()
-        self.rule = integration_rule(self.domain, self.method)
-        self.gradient_rule = self.rule
-        if self.rule.cell_map is None and self.evolve_orientation:
-            self.gradient_rule = scni_rule(self.domain, self.shape)  # Gauss: nodal gradients
+        try:
+            self.rule = integration_rule(self.domain, self.method)
+            self.gradient_rule = self.rule
+            if self.rule.cell_map is None and self.evolve_orientation:
+                self.gradient_rule = scni_rule(self.domain, self.shape)  # Gauss: nodal gradients
+        except InputError as exc:  # a degenerate cloud the shape functions cannot handle
+            raise BlowUp(f"shape functions failed: {exc}") from exc
         t_shape = time.perf_counter() - tic
         self.solution = self._solve_stokes()
         self.timings = {
@@ -106,11 +110,13 @@ class NemStepper:
                 method=self.scene.time.orientation_method,
                 closure=s.closure,
             )
-        start = self.nodes.copy()
+        start, material = self.nodes.copy(), self.domain.triangles
         if self.scene.time.position_update == "midpoint":
             self._move(start, 0.5 * dt, self.solution.velocity)
             self.solve()
         self._move(start, dt, self.solution.velocity)
+        if self.scene.nem.split_length > 0.0:
+            self._split_long_edges(material)
         self.solve()
 
     def snapshot(self) -> Snapshot:
@@ -192,6 +198,39 @@ class NemStepper:
             load=load,
             stabilisation=self.method.stabilisation,
         )
+
+    def _split_long_edges(self, triangles: NDArray) -> None:
+        """Insert a node at the midpoint of every material edge stretched too far.
+
+        The edges are those of the last step's α-shape triangles, carried by the moving nodes, so
+        a midpoint lies in the fluid. Lagrangian nodes spread radially while the film thins;
+        without new nodes the stretched triangles outgrow α and the film tears (PFEM practice,
+        DESIGN §3). The new node takes the mean of its edge's a (still symmetric, of unit trace
+        and positive semi-definite) and the boundary flags its two ends share.
+        """
+        edges = np.unique(
+            np.sort(
+                np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]], triangles[:, [2, 0]]]),
+                axis=1,
+            ),
+            axis=0,
+        )
+        i, j = edges.T
+        length = np.linalg.norm(self.nodes[i] - self.nodes[j], axis=1)
+        long = length > self.scene.nem.split_length * self.spacing
+        if not long.any():
+            return
+        i, j = i[long], j[long]
+        new = 0.5 * (self.nodes[i] + self.nodes[j])
+        # skip a midpoint that would crowd an existing node (a non-Gabriel Delaunay edge)
+        near, _ = cKDTree(self.nodes).query(new)
+        ok = near > 0.25 * self.spacing
+        i, j, new = i[ok], j[ok], new[ok]
+        self.nodes = np.concatenate([self.nodes, new])
+        self.a = np.concatenate([self.a, 0.5 * (self.a[i] + self.a[j])])
+        for flag in ("on_plate", "on_axis", "on_lateral"):
+            mask = getattr(self, flag)
+            setattr(self, flag, np.concatenate([mask, mask[i] & mask[j]]))
 
     def _move(self, start: NDArray, dt: float, velocity: NDArray) -> None:
         """x ← start + dt v; nodes reaching the plate are put on it and stick."""
