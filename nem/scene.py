@@ -30,7 +30,7 @@ Sections and fields (``*`` = required; defaults otherwise)
     (default ``"node"``); ``pressure_jump`` >= 0, δ of the pressure-jump stabilisation
     (default 0.01, node pressure only); ``alpha`` > 0, α-shape circumradius limit as a multiple
     of the initial nodal spacing (default 1.5); ``split_length`` >= 0: a material edge stretched
-    beyond this multiple of the initial spacing gets a new node at its midpoint (default 2.0;
+    beyond this multiple of the initial spacing gets a new node at its midpoint (default 1.6;
     0 never inserts).
 ``[fem]``
     ``mesh`` ``"structured"`` | ``"criss-cross"`` (default ``"structured"``); ``smoothing``
@@ -402,7 +402,7 @@ class NemOptions(_Section):
     gauss_order: int = _field(_Integer(1, 5), default=3)
     pressure: str = _field(_Choice(PRESSURES), default="node")
     pressure_jump: float = _field(_Number(ge=0, le=100), default=0.01)
-    split_length: float = _field(_Number(ge=0, le=100), default=2.0)
+    split_length: float = _field(_Number(ge=0, le=100), default=1.6)
     alpha: float = _field(_Number(gt=0, le=100), default=1.5)
 
 
