@@ -84,7 +84,6 @@ def solve_on_nodes(
     Np: float = 0.0,
     a_nodes: NDArray | None = None,
     closure: str = "quadratic",
-    pressure_mean_zero: bool = False,
 ) -> NodeSolution:
     """Solve on ``nodes`` (n, 2).
 
@@ -125,7 +124,6 @@ def solve_on_nodes(
         a_points=a_points,
         closure=closure,
         load=load,
-        pressure_mean_zero=pressure_mean_zero,
         stabilisation=method.stabilisation,
     )
     return NodeSolution(sol, domain, rule, shape)
@@ -136,8 +134,6 @@ def errors(
     velocity: Field,
     velocity_gradient: Callable | None = None,
     pressure: Callable[[NDArray, NDArray], NDArray] | None = None,
-    *,
-    subtract_mean_pressure: bool = False,
 ) -> dict[str, float]:
     """Errors against an exact solution in L²(Ω; r dr dz) and the axisymmetric H¹ seminorm.
 
@@ -173,8 +169,6 @@ def errors(
             tri = domain.triangles
             xp, wp = domain.nodes[tri].mean(axis=1), triangle_volumes(domain.nodes, tri)
         dp = p_num - pressure(*xp.T)
-        if subtract_mean_pressure:
-            dp = dp - np.sum(wp * dp) / np.sum(wp)
         out["pressure_l2"] = _norm(wp, dp[:, None])
     return out
 

@@ -24,7 +24,7 @@ from nem.errors import BlowUp
 from nem.solver.assembly import body_force_vector, viscous_matrix
 from nem.solver.integration import IntegrationRule, ShapeFunction
 from nem.solver.pressure import divergence_matrix
-from nem.solver.quadrature import node_volumes, segment_rule, triangle_volumes
+from nem.solver.quadrature import segment_rule
 
 
 @dataclass(frozen=True)
@@ -73,7 +73,6 @@ def solve_stokes(
     a_points: NDArray | None = None,
     closure: str = "quadratic",
     load: NDArray | None = None,
-    pressure_mean_zero: bool = False,
     stabilisation: float = 0.0,
 ) -> StokesSolution:
     """Solve for nodal velocity and pressure.
@@ -83,7 +82,6 @@ def solve_stokes(
     body_force : (f_r, f_z) sampled at ``rule.source_points``.
     fixed : (dofs, values), prescribed entries of [v_r (n), v_z (n)].
     load : extra right-hand side (2n,), e.g. from ``traction_vector``.
-    pressure_mean_zero : add a multiplier fixing ∫ p r dΩ = 0 (all-Dirichlet problems).
     stabilisation : δ of the pressure-jump term −(δ/η) Σ_e |e|² r_e [p]_e [q]_e over the
         Delaunay edges joining two node pressures (node pressure only, ignored for triangle
         pressure; 0 = none).
@@ -115,17 +113,9 @@ def solve_stokes(
     c = None
     if stabilisation > 0.0 and pressure == "node":  # jumps between node pressures
         c = s**2 * pressure_jump_matrix(domain, stabilisation / eta)[keep][:, keep]
-    blocks = [[k_ff, -g_f.T], [-g_f, -c if c is not None else None]]
-    rhs = [rhs_v, rhs_p]
-    if pressure_mean_zero:
-        mass = _pressure_volumes(pressure, domain)[keep]
-        blocks[1].append(mass[:, None])
-        blocks[0].append(None)
-        blocks.append([None, mass[None, :], None])
-        rhs.append(np.zeros(1))
-    system = sp.bmat(blocks, format="csc")
+    system = sp.bmat([[k_ff, -g_f.T], [-g_f, -c if c is not None else None]], format="csc")
     tic = time.perf_counter()
-    x, ordering = _factor_and_solve(system, np.concatenate(rhs), symmetric=c is not None)
+    x, ordering = _factor_and_solve(system, np.concatenate([rhs_v, rhs_p]), symmetric=c is not None)
     t_solve = time.perf_counter() - tic
     v = prescribed.copy()
     v[free] = x[: len(free)]
@@ -192,10 +182,3 @@ def pressure_jump_matrix(domain, weight: float) -> sp.csr_matrix:
         (np.concatenate([w, w, -w, -w]), (np.r_[i, j, i, j], np.r_[i, j, j, i])), shape=(n, n)
     )
     return lap
-
-
-def _pressure_volumes(pressure: str, domain) -> NDArray:
-    """∫ ψ_c r dΩ (lumped) of each pressure function: the row of the zero-mean multiplier."""
-    if pressure == "triangle":
-        return triangle_volumes(domain.nodes, domain.triangles)
-    return node_volumes(domain.nodes, domain.triangles)
