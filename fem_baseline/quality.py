@@ -17,6 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from nem.geometry import delaunay
+
 __all__ = ["MeshQuality", "signed_areas", "mesh_quality"]
 
 
@@ -38,9 +40,11 @@ class MeshQuality:
 
 
 def signed_areas(p: NDArray[np.float64], t: NDArray[np.int64]) -> NDArray[np.float64]:
-    """Signed areas of the triangles ``t`` (3, m) with vertices ``p`` (2, n); > 0 if CCW."""
-    a, b, c = p[:, t[0]], p[:, t[1]], p[:, t[2]]
-    return 0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
+    """Signed areas of the triangles ``t`` (3, m) with vertices ``p`` (2, n); > 0 if CCW.
+
+    scikit-fem's (component, index) layout onto ``nem.geometry.delaunay.signed_areas``.
+    """
+    return delaunay.signed_areas(p.T, t.T)
 
 
 def mesh_quality(p: NDArray[np.float64], t: NDArray[np.int64]) -> MeshQuality:

@@ -20,6 +20,7 @@ from fem_baseline.quality import mesh_quality, signed_areas
 from fem_baseline.stokes import StokesSolution, solve_stokes
 from nem import exact
 from nem.errors import BlowUp
+from nem.geometry.delaunay import triangle_volumes
 from nem.io import Snapshot, header_for
 from nem.physics import kinematics, orientation
 from nem.scene import Scene
@@ -107,12 +108,9 @@ class FemStepper:
         for name, bit in BOUNDARY_FLAGS.items():
             flags[ale.boundary_vertices(mesh, name)] |= bit
         axis = ale.boundary_vertices(mesh, "axis")
-        area = signed_areas(mesh.p, mesh.t)
-        r_mid = mesh.p[0, mesh.t].mean(axis=0)
         record = {
             "h_axis": float(mesh.p[1, axis].max()) if axis.size else float("nan"),
-            # 2π ∫ r dA is exact per triangle with r at the centroid.
-            "volume": float(2 * np.pi * np.sum(area * r_mid)),
+            "volume": float(2 * np.pi * triangle_volumes(mesh.p.T, mesh.t.T).sum()),
             "max_speed": float(np.max(np.linalg.norm(v, axis=1))),
             "min_eig_a": float(eig.min()),
             "max_eig_a": float(eig.max()),

@@ -35,10 +35,10 @@ from skfem import Basis, BilinearForm, InteriorFacetBasis, MeshTri, asm
 from fem_baseline import forms, mesh_rectangle
 from fem_baseline.pairs import get_pair
 from nem.geometry import alpha_shape
+from nem.geometry.delaunay import triangle_volumes
 from nem.solver.assembly import viscous_matrix
 from nem.solver.pressure import divergence_matrix, node_pressure_basis
 from nem.solver.problem import SHAPE_FUNCTIONS, NemMethod, integration_rule
-from nem.solver.quadrature import triangle_volumes
 from verification.methods import NEM_METHODS
 
 # λ = β² is dimensionless (K, G and M all carry the same r-weighted measure) and lies in [0, 3/2]

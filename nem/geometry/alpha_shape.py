@@ -19,6 +19,7 @@ from nem.geometry.delaunay import (
     nodal_spacing,
     oriented,
     signed_areas,
+    triangle_volumes,
     triangulate,
     validate_nodes,
 )
@@ -161,7 +162,6 @@ def alpha_shape(
     flags[free] |= ON_FREE
 
     areas = signed_areas(x, triangles)
-    r_centroid = x[triangles, 0].mean(axis=1)
     used = np.zeros(len(x), dtype=bool)
     used[triangles.ravel()] = True
 
@@ -175,7 +175,7 @@ def alpha_shape(
         edge_kind=_frozen(edge_kind.astype(np.int8)),
         node_flags=_frozen(flags.astype(np.int8)),
         area=float(areas.sum()),
-        volume=float(2.0 * np.pi * (areas * r_centroid).sum()),
+        volume=float(2.0 * np.pi * triangle_volumes(x, triangles).sum()),
         orphans=_frozen(np.flatnonzero(~used)),
         delaunay=tri,
         kept_index=_frozen(kept_index),

@@ -176,6 +176,14 @@ def signed_areas(nodes: np.ndarray, triangles: np.ndarray) -> np.ndarray:
     return 0.5 * (e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
 
 
+def triangle_volumes(nodes: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """∫ r dA of each triangle, shape (m,): |A| times the centroid's r (exact, r is linear).
+
+    Times 2π it is the triangle's axisymmetric volume.
+    """
+    return np.abs(signed_areas(nodes, triangles)) * nodes[triangles][:, :, 0].mean(axis=1)
+
+
 def circumcircles(nodes: np.ndarray, triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Circumcentres and squared circumradii of triangles.
 

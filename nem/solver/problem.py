@@ -15,10 +15,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from nem.geometry import alpha_shape
-from nem.geometry.delaunay import signed_areas
+from nem.geometry.delaunay import signed_areas, triangle_volumes
 from nem.interp import laplace, sibson
 from nem.solver.integration import IntegrationRule, gauss_rule, scni_rule
-from nem.solver.quadrature import node_volumes, triangle_rule, triangle_volumes
+from nem.solver.quadrature import node_volumes, triangle_rule
 from nem.solver.stokes import StokesSolution, solve_stokes, traction_vector
 
 SHAPE_FUNCTIONS = {"sibson": sibson, "laplace": laplace}

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from nem.geometry.delaunay import signed_areas
+from nem.geometry.delaunay import triangle_volumes
 
 _A4, _B4 = 0.445948490915965, 0.091576213509771
 _W4A, _W4B = 0.223381589678011, 0.109951743655322
@@ -68,11 +68,6 @@ def segment_rule(n: int) -> tuple[NDArray, NDArray]:
     """Gauss–Legendre points on [0, 1] (n,) and weights (n,) summing to one."""
     x, w = np.polynomial.legendre.leggauss(n)
     return 0.5 * (x + 1.0), 0.5 * w
-
-
-def triangle_volumes(p: NDArray, tri: NDArray) -> NDArray:
-    """∫ r dA (m,) of each triangle: |A| times the centroid's r (exact, r is linear)."""
-    return np.abs(signed_areas(p, tri)) * p[tri][:, :, 0].mean(axis=1)
 
 
 def node_volumes(p: NDArray, tri: NDArray) -> NDArray:
