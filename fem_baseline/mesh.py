@@ -1,5 +1,9 @@
 """Triangulations of the initial fluid domain {0 ≤ r ≤ R, 0 ≤ z ≤ h0(r)} with boundary tags.
 
+A sphere off the plate (``mesh_sphere``) is the Delaunay triangulation of the NEM's ring layout
+of its half-disc section (``nem.layout``), tagged ``axis`` and ``free``, with an empty
+``plate`` that grows as vertices land on it (``fem_baseline.stepper``).
+
 A tensor grid on the unit square (ξ, ζ) is cut into triangles, either "structured" (one diagonal
 per quad) or "criss-cross" (both diagonals, one extra node at each quad centre), and mapped by
 r = R ξ, z = ζ h0(R ξ), so that the top follows the initial profile. Boundary facets are tagged
@@ -23,9 +27,19 @@ from numpy.typing import NDArray
 from skfem import MeshTri
 
 from fem_baseline.options import MESH_KINDS
-from nem.geometry.boundary import on_line
+from nem.geometry.boundary import nearest_distances, on_line, plate_and_axis
+from nem.geometry.delaunay import oriented, triangulate
+from nem.layout import initial_nodes
 
-__all__ = ["MESH_KINDS", "BOUNDARIES", "mesh_unit_square", "mesh_rectangle", "mesh_profile"]
+__all__ = [
+    "MESH_KINDS",
+    "BOUNDARIES",
+    "mesh_unit_square",
+    "mesh_rectangle",
+    "mesh_profile",
+    "mesh_sphere",
+    "plate_facets",
+]
 
 BOUNDARIES: tuple[str, ...] = ("plate", "axis", "free", "lateral")
 
@@ -137,3 +151,32 @@ def mesh_rectangle(R: float, H: float, nr: int, nz: int, kind: str = "structured
     skfem.MeshTri
     """
     return mesh_profile(lambda r: np.full_like(r, H), R, nr, nz, kind)
+
+
+def mesh_sphere(geometry) -> MeshTri:
+    """Tagged mesh of a sphere's half-disc section (``geometry.shape == "sphere"``).
+
+    The vertices are the NEM's initial nodes (``nem.layout.initial_nodes``), the triangles their
+    Delaunay triangulation (the half disc is convex), counter-clockwise. Tags by the one boundary
+    rule: ``axis`` (r = 0), ``plate`` (z = 0: empty unless the sphere touches it along an edge),
+    ``free`` (the rest of the boundary).
+    """
+    nodes = initial_nodes(geometry)
+    triangles, _ = oriented(triangulate(nodes))
+    mesh = MeshTri(nodes.T, triangles.T, sort_t=False)
+    plate, axis = plate_and_axis(nodes, nearest_distances(nodes))
+    boundary = mesh.boundary_facets()
+    ends = mesh.facets[:, boundary]
+    on_axis = boundary[axis[ends].all(axis=0)]
+    on_plate = boundary[plate[ends].all(axis=0)]
+    free = np.setdiff1d(boundary, np.union1d(on_axis, on_plate))
+    return mesh.with_boundaries({"plate": on_plate, "axis": on_axis, "free": free})
+
+
+def plate_facets(mesh: MeshTri, on_plate: NDArray[np.bool_]) -> MeshTri:
+    """The mesh with ``plate`` = the boundary facets whose two vertices are on the plate and
+    ``free`` without them (vertices that landed on the plate turn free facets into plate)."""
+    boundary = mesh.boundary_facets()
+    plate = boundary[on_plate[mesh.facets[:, boundary]].all(axis=0)]
+    free = np.setdiff1d(mesh.boundaries.get("free", np.zeros(0, dtype=np.int64)), plate)
+    return mesh.with_boundaries({"plate": plate, "free": free})

@@ -5,25 +5,35 @@ with the material on its boundary and smoothed inside (``fem_baseline.ale``); or
 with v − v_mesh and updated by ``nem.physics.orientation.step``; Basis rebuilt and the Stokes
 problem re-solved on the moved mesh. No remeshing: an inverted element or a non-finite solution
 stops the run (``nem.errors.BlowUp``), and the mesh quality is recorded every step.
+
+With ``[inertia] enabled`` the solve carries ρ (∂v/∂t|_χ + ((v − w)·∇)v) (``fem_baseline.inertia``):
+the velocity DOFs move with the mesh between steps, the step-0 velocity is the scene's initial
+one. Vertices reaching the plate are put on it and become no-slip (the NEM's plate contact);
+a sphere off the plate is meshed from the NEM's ring layout (``mesh_sphere``).
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 from numpy.typing import NDArray
-from skfem import MeshTri
+from skfem import Basis, MeshTri
 
 from fem_baseline import ale
-from fem_baseline.mesh import mesh_profile
+from fem_baseline.inertia import inertia_system, uniform_velocity
+from fem_baseline.mesh import mesh_profile, mesh_sphere, plate_facets
 from fem_baseline.pairs import get_pair
 from fem_baseline.quality import mesh_quality, signed_areas
 from fem_baseline.stokes import StokesSolution, solve_stokes
 from nem import exact
 from nem.errors import BlowUp
+from nem.geometry.boundary import edge_spacing, on_line, plate_and_axis
 from nem.geometry.delaunay import triangle_volumes
 from nem.io import Snapshot, header_for
 from nem.physics import kinematics, orientation
 from nem.scene import Scene
+from nem.solver.inertia import VelocityHistory
 
 __all__ = ["BOUNDARY_FLAGS", "FemStepper", "grid_for_nodes"]
 
@@ -56,10 +66,16 @@ class FemStepper:
         self.pair = get_pair(solver)
         self.name = solver
         g = scene.geometry
-        if mesh is None:
+        if mesh is None and g.shape == "sphere":
+            mesh = mesh_sphere(g)
+        elif mesh is None:
             nr, nz = grid_for_nodes(g.nodes, g.radius, g.area() / g.radius, scene.fem.mesh)
             mesh = mesh_profile(g.profile, g.radius, nr, nz, scene.fem.mesh)
         self.mesh = mesh
+        # vertices on the plate (no slip): the plate side, and vertices that land on it later
+        self.on_plate = plate_and_axis(mesh.p.T, edge_spacing(mesh.p.T, mesh.t.T))[0]
+        # velocity DOFs carried between steps (inertia only; set by the first solve)
+        self.history: VelocityHistory | None = None
         self.step_count = 0
         s = scene.suspension
         self.evolve_a = s.Np > 0 or scene.output.orientation
@@ -82,21 +98,29 @@ class FemStepper:
         }
 
     def solve(self) -> None:
-        """Solve the Stokes problem on the current mesh; raise ``BlowUp`` if it is not finite."""
-        self.solution = self._solve(self.mesh, self.a)
+        """Solve the Stokes problem on the current mesh; raise ``BlowUp`` if it is not finite.
+
+        With inertia the first call sets the initial state instead (no solve).
+        """
+        if self.scene.inertia.enabled and self.history is None:
+            self.solution = self._initial_state()
+        else:
+            self.solution = self._solve(self.mesh, self.a)
 
     def advance(self, dt: float) -> None:
         """One ALE step of length ``dt`` [s] (orientation, mesh motion, rebuild, re-solve)."""
         self.step_count += 1
         sol = self.solution
         if self.scene.time.position_update == "midpoint":
-            half, _ = self._moved(self.mesh, sol.velocity_at_vertices(), 0.5 * dt)
-            sol = self._solve(half, self.a)
+            half, w = self._moved(self.mesh, sol.velocity_at_vertices(), 0.5 * dt)
+            sol = self._solve(half, self.a, self._inertia(w, 0.5 * dt, "euler"))
         new, w = self._moved(self.mesh, sol.velocity_at_vertices(), dt)
         if self.evolve_a:
             self.a = self._transport(new, w, sol, dt)
         self.mesh = new
-        self.solve()
+        self.solution = self._solve(new, self.a, self._inertia(w, dt))
+        if self.history is not None:
+            self.history = self.history.advanced(self.solution.u, dt)
 
     def snapshot(self) -> Snapshot:
         """Vertices, triangles, fields and the step record (DESIGN §3 output, plus quality)."""
@@ -107,6 +131,7 @@ class FemStepper:
         flags = np.zeros(n, dtype=np.int32)
         for name, bit in BOUNDARY_FLAGS.items():
             flags[ale.boundary_vertices(mesh, name)] |= bit
+        flags[self.on_plate] |= BOUNDARY_FLAGS["plate"]  # also vertices alone on the plate
         axis = ale.boundary_vertices(mesh, "axis")
         record = {
             "h_axis": float(mesh.p[1, axis].max()) if axis.size else float("nan"),
@@ -118,6 +143,7 @@ class FemStepper:
             **mesh_quality(mesh.p, mesh.t).as_record(),
             "solve_status": sol.status,
             "pressure_null_space": sol.diagnostics["pressure_null_space"],
+            "r_contact": float(mesh.p[0, self.on_plate].max(initial=0.0)),
         }
         return Snapshot(
             points=mesh.p.T,
@@ -136,14 +162,55 @@ class FemStepper:
     def _moved(self, mesh: MeshTri, v: NDArray, dt: float) -> tuple[MeshTri, NDArray]:
         window = self.scene.geometry.lateral != "free"  # a piece of an infinite film
         new, w = ale.move_mesh(mesh, v, dt, self.scene.fem.smoothing, window)
+        new = self._land(new)
         n_bad = int(np.sum(signed_areas(new.p, new.t) <= 0))
         if n_bad:
             raise BlowUp(f"inverted element at step {self.step_count} ({n_bad} triangles)")
         return new, w
 
-    def _solve(self, mesh: MeshTri, a: NDArray) -> StokesSolution:
+    def _land(self, mesh: MeshTri) -> MeshTri:
+        """Vertices at or below the plate (or on it by the boundary rule) are put on z = 0 and
+        are no-slip plate vertices from then on; the plate tag gets their facets."""
+        z = mesh.p[1]
+        reach = ((z <= 0.0) | on_line(z, 0.0, edge_spacing(mesh.p.T, mesh.t.T))) & ~self.on_plate
+        if not reach.any():
+            return mesh
+        p = mesh.p.copy()
+        p[1, reach | self.on_plate] = 0.0
+        self.on_plate = self.on_plate | reach
+        return plate_facets(replace(mesh, doflocs=p), self.on_plate)
+
+    def _initial_state(self) -> StokesSolution:
+        """Step 0 of an inertial run: the scene's uniform velocity, zero on plate vertices.
+
+        The velocity is the initial condition, not a solve; no pressure is computed (0).
+        """
+        vb = Basis(self.mesh, self.pair.velocity_element, intorder=self.pair.intorder)
+        pb = vb.with_element(self.pair.pressure)
+        u = uniform_velocity(vb, self.scene.initial.velocity_z)
+        u[vb.nodal_dofs[:, self.on_plate].ravel()] = 0.0
+        if "plate" in self.mesh.boundaries:
+            u[vb.get_dofs("plate").all()] = 0.0
+        self.history = VelocityHistory(u)
+        info = {"pressure_null_space": 0, "residual": 0.0}
+        return StokesSolution(self.pair, vb, pb, u, np.zeros(pb.N), "ok", info)
+
+    def _inertia(self, w: NDArray, dt: float, scheme: str | None = None):
+        """The inertia hook of ``solve_stokes`` for a step ``dt`` with mesh velocity ``w``."""
+        if self.history is None:
+            return None
+        return inertia_system(
+            self.history,
+            w,
+            dt,
+            density=self.scene.fluid.density,
+            scheme=scheme or self.scene.inertia.scheme,
+        )
+
+    def _solve(self, mesh: MeshTri, a: NDArray, inertia=None) -> StokesSolution:
         f, s, g = self.scene.fluid, self.scene.suspension, self.scene.geometry
         k = f.density * f.omega**2
+        rho_g = f.density * f.gravity
         dirichlet, traction = {"plate": "noslip"}, {}
         if g.lateral != "free":
             lateral = ale.boundary_vertices(mesh, "lateral")
@@ -160,10 +227,12 @@ class FemStepper:
             Np=s.Np,
             a=a,
             closure=s.closure,
-            body_force=lambda r, z: (k * r, np.zeros_like(r)),
+            body_force=lambda r, z: (k * r, np.full_like(r, -rho_g)),
             dirichlet=dirichlet,
             traction=traction,
             penalty=self.scene.fem.penalty,
+            inertia=inertia,
+            noslip_vertices=np.flatnonzero(self.on_plate),
         )
         if not np.all(np.isfinite(sol.u)):
             raise BlowUp(

@@ -205,11 +205,13 @@ def pressure_nullity(B: sp.spmatrix, n_velocity_free: int) -> int:
 
 
 def _dirichlet(
-    vb: CellBasis, dirichlet: Mapping[str, VelocityBC]
+    vb: CellBasis, dirichlet: Mapping[str, VelocityBC], noslip_vertices: NDArray | None = None
 ) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
     """Constrained velocity DOFs and the prescribed values (Lagrange DOFs are point values)."""
     x = np.zeros(vb.N)
     fixed = [vb.get_dofs("axis").all("u^1")] if "axis" in vb.mesh.boundaries else []
+    if noslip_vertices is not None and len(noslip_vertices):
+        fixed.append(vb.nodal_dofs[:, noslip_vertices].ravel())
     for name, bc in dirichlet.items():
         if name not in vb.mesh.boundaries:
             raise ValueError(f"unknown boundary {name!r}; allowed: {', '.join(vb.mesh.boundaries)}")
@@ -237,6 +239,8 @@ def solve_stokes(
     dirichlet: Mapping[str, VelocityBC] | None = None,
     traction: Mapping[str, TractionBC] | None = None,
     penalty: float = 0.1,
+    inertia: Callable[[CellBasis], tuple[sp.spmatrix, NDArray]] | None = None,
+    noslip_vertices: NDArray | None = None,
 ) -> StokesSolution:
     """Solve the axisymmetric Stokes problem of DESIGN §1 on ``mesh`` with the pair ``pair``.
 
@@ -263,6 +267,12 @@ def solve_stokes(
         Boundary name → ``t(r, z, n) -> (t_r, t_z)``; all other boundaries are traction free.
     penalty : float
         δ of the pressure-jump term (``fem-p1p0-stab`` only).
+    inertia : callable, optional
+        ``inertia(velocity_basis) -> (matrix, load)`` added to the velocity block and its
+        right-hand side (``fem_baseline.inertia.inertia_system``).
+    noslip_vertices : array of int, optional
+        Vertices where both velocity components are 0 (plate contact of vertices that landed
+        on it), besides the named Dirichlet boundaries.
 
     Returns
     -------
@@ -288,6 +298,9 @@ def solve_stokes(
     A = asm(forms.viscous(eta, Np, closure), vb, **kwargs)
     B = -asm(forms.divergence, vb, pb)
     f = np.zeros(vb.N)
+    if inertia is not None:
+        matrix, load = inertia(vb)
+        A, f = A + matrix, f + load
     if body_force is not None:
         f += asm(forms.body_force(body_force), vb)
     for name, t in (traction or {}).items():
@@ -299,7 +312,7 @@ def solve_stokes(
         C = asm(forms.pressure_jump(penalty, eta), fbs, fbs)
     K = sp.bmat([[A, B.T], [B, -C]], format="csc")
     rhs = np.concatenate([f, np.zeros(pb.N)])
-    D, x = _dirichlet(vb, dirichlet)
+    D, x = _dirichlet(vb, dirichlet, noslip_vertices)
     x = np.concatenate([x, np.zeros(pb.N)])
     free = np.setdiff1d(np.arange(K.shape[0]), D)
     Kff = K[free][:, free].tocsc()

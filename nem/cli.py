@@ -44,7 +44,20 @@ def _derived(scene: Scene) -> dict[str, list[str]]:
             f"area = {geometry.area():.6g} m^2, volume = {geometry.volume():.6g} m^3",
         ],
         "time": [f"t_end = {scene.time.t_end:.6g} s"],
+        "inertia": _inertia_numbers(scene),
     }
+
+
+def _inertia_numbers(scene: Scene) -> list[str]:
+    """Re = ρ|U|R₀/η of an inertial drop impact (and that the model has no surface tension)."""
+    fluid, g, u = scene.fluid, scene.geometry, abs(scene.initial.velocity_z)
+    if not scene.inertia.enabled or g.shape != "sphere":
+        return []
+    lines = [f"Re = rho |U| R0 / eta = {fluid.density * u * g.radius / fluid.viscosity:.6g}"]
+    if fluid.gravity > 0.0:
+        lines.append(f"Fr = U^2 / (g R0) = {u**2 / (fluid.gravity * g.radius):.6g}")
+    lines.append("We = infinity: the model has no surface tension (and no air)")
+    return lines
 
 
 def format_scene(scene: Scene) -> str:

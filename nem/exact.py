@@ -11,6 +11,9 @@ Along an EBP characteristic of any initial profile: r = r₀ (1 + 4Kh₀²t)^{3/
 h = h₀ (1 + 4Kh₀²t)^{-1/2}, so a thin Gaussian drop's centre follows H / sqrt(1 + 4KH²t) until
 characteristics cross.
 
+The decaying axial mode of a pipe (``bessel_decay``), v_z = J₀(λ₁r/R) exp(−νλ₁²t/R²), is an exact
+Navier–Stokes solution (v·∇v = 0) that checks the inertia term and its time integration.
+
 Each solution is an ``ExactSolution``: velocity, velocity gradient and pressure as vectorised
 callables of (r, z), and the traction σ·n built from ``nem.physics.constitutive.stress``
 (Newtonian, N_p = 0). Both solvers and the verification studies use these.
@@ -23,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy import special
 
 from nem.physics import constitutive, kinematics
 
@@ -111,3 +115,39 @@ def gaussian_crossing_time(
     """Time ≈ 0.882/(K H²) at which EBP characteristics of a Gaussian drop first cross."""
     k = density * omega**2 / (3.0 * viscosity)
     return 0.882 / (k * height**2)
+
+
+#: First zero λ₁ of the Bessel function J₀ (scipy.special.jn_zeros(0, 1)).
+BESSEL_J0_ZERO = float(special.jn_zeros(0, 1)[0])
+
+
+def bessel_decay_rate(radius: float, *, eta: float, density: float) -> float:
+    """Decay rate σ = ν λ₁² / R² [1/s] of the slowest axial mode in a pipe of radius R."""
+    return eta / density * BESSEL_J0_ZERO**2 / radius**2
+
+
+def bessel_decay(
+    t: float, *, radius: float, eta: float, density: float, amplitude: float = 1.0
+) -> ExactSolution:
+    """Decaying axial flow in a pipe of radius R, no slip at r = R, at time ``t``.
+
+    v_z = A J₀(λ₁ r / R) exp(−σ t), v_r = 0, p = 0, σ = ν λ₁² / R² (``bessel_decay_rate``).
+    v does not depend on z, so v·∇v = 0 and ρ ∂v/∂t = η ∇²v: an exact solution of the
+    Navier–Stokes equations (the transient start-up/decay of Hagen–Poiseuille flow; Batchelor,
+    *An Introduction to Fluid Dynamics*, 1967, §4.3). Material points keep their r, so the
+    Lagrangian and Eulerian time derivatives agree. ``stress``/``traction`` need no inertia:
+    σ = −p I + 2η D holds for any flow.
+    """
+    k = BESSEL_J0_ZERO / radius
+    scale = amplitude * np.exp(-bessel_decay_rate(radius, eta=eta, density=density) * t)
+    return ExactSolution(
+        velocity=lambda r, z: (np.zeros_like(r), scale * special.j0(k * r)),
+        gradient=lambda r, z: (
+            np.zeros_like(r),
+            np.zeros_like(r),
+            -scale * k * special.j1(k * r),
+            np.zeros_like(r),
+        ),
+        pressure=lambda r, z: np.zeros_like(r),
+        eta=eta,
+    )

@@ -1,9 +1,16 @@
-"""The initial NEM node cloud: columns in r, layers in z, nodes on every boundary.
+"""The initial NEM node cloud: columns in r and layers in z, or rings; nodes on every boundary.
 
-Columns sit at r_i = i Δr (i = 0..n_r, Δr = R / n_r ≈ Δ); column i carries
-n_z = max(1, round(h0(r_i) / Δ)) layers at z_j = h0(r_i) j / n_z (j = 0..n_z), so nodes lie on
-the plate z = 0, the axis r = 0, the free surface z = h0(r) and the lateral edge r = R. The spacing
-Δ is chosen so that the node count is as close as possible to ``geometry.nodes``.
+Layers on the plate (``gaussian_drop``, ``flat_film``): columns sit at r_i = i Δr (i = 0..n_r,
+Δr = R / n_r ≈ Δ); column i carries n_z = max(1, round(h0(r_i) / Δ)) layers at
+z_j = h0(r_i) j / n_z (j = 0..n_z), so nodes lie on the plate z = 0, the axis r = 0, the free
+surface z = h0(r) and the lateral edge r = R.
+
+A ``sphere``'s half-disc section is filled by rings about its centre (0, z_c): ring k = 1..K of
+radius ρ_k = k R₀ / K (Δ = R₀ / K) carries m_k + 1 nodes at the polar angles
+θ_j = −π/2 + π j / m_k (j = 0..m_k), m_k = max(2, round(π ρ_k / Δ)), plus the centre; the two
+ends of every ring lie on the axis, the outer ring is the free surface.
+
+The spacing Δ is chosen so that the node count is as close as possible to ``geometry.nodes``.
 """
 
 from __future__ import annotations
@@ -25,6 +32,21 @@ def _columns(geometry: Geometry, delta: float) -> tuple[np.ndarray, np.ndarray]:
     return r, n_z
 
 
+def _ring_segments(rings: int) -> np.ndarray:
+    """Segments m_k (k = 1..K) of the rings of a sphere's section with K rings."""
+    k = np.arange(1, rings + 1)
+    return np.maximum(2, np.rint(np.pi * k)).astype(int)  # π ρ_k / Δ = π k
+
+
+def _rings(geometry: Geometry) -> int:
+    """The ring count K whose sphere layout has the node count nearest ``geometry.nodes``."""
+    count = lambda k: 1 + int(np.sum(_ring_segments(k) + 1))  # noqa: E731
+    rings = 1
+    while count(rings + 1) <= geometry.nodes:
+        rings += 1
+    return min((rings, rings + 1), key=lambda k: abs(count(k) - geometry.nodes))
+
+
 def _count(geometry: Geometry, delta: float) -> int:
     return int(np.sum(_columns(geometry, delta)[1] + 1))
 
@@ -32,8 +54,11 @@ def _count(geometry: Geometry, delta: float) -> int:
 def spacing(geometry: Geometry) -> float:
     """Nodal spacing Δ [m] whose layout has about ``geometry.nodes`` nodes.
 
-    Bisection on the (step-like, decreasing) node count, starting from Δ = sqrt(area / nodes).
+    Rings of a sphere: Δ = R₀ / K. Layers: bisection on the (step-like, decreasing) node count,
+    starting from Δ = sqrt(area / nodes).
     """
+    if geometry.shape == "sphere":
+        return geometry.radius / _rings(geometry)
     target = geometry.nodes
     first = np.sqrt(geometry.area() / target)
     fine, coarse = first / 8.0, first * 8.0
@@ -63,10 +88,13 @@ def initial_nodes(geometry: Geometry, *, jitter: float = 0.0, seed: int = 0) -> 
     Returns
     -------
     numpy.ndarray
-        (n, 2) node positions, ordered column by column from the axis, bottom to top.
+        (n, 2) node positions, ordered column by column from the axis, bottom to top (a
+        sphere: the centre, then ring by ring outwards, each from its bottom to its top).
     """
     if not 0.0 <= jitter < 0.5:
         raise InputError(f"jitter = {jitter!r} is not allowed: must be in [0, 0.5)")
+    if geometry.shape == "sphere":
+        return _sphere(geometry, jitter, seed)
     r, n_z = _columns(geometry, spacing(geometry))
     top = geometry.profile(r)
     nodes = [
@@ -77,6 +105,27 @@ def initial_nodes(geometry: Geometry, *, jitter: float = 0.0, seed: int = 0) -> 
     if jitter > 0.0:
         _jitter(cloud, r, top, n_z, jitter, seed)
     return cloud
+
+
+def _sphere(geometry: Geometry, jitter: float, seed: int) -> np.ndarray:
+    """Rings of the half-disc section (module doc); jitter moves nodes off the axis and the
+    outer ring by up to ``jitter`` × (Δ radially, the ring's angular step along it)."""
+    rings = _rings(geometry)
+    rho, theta = [np.zeros(1)], [np.zeros(1)]
+    for k, m in enumerate(_ring_segments(rings), start=1):
+        rho.append(np.full(m + 1, geometry.radius * (k / rings)))  # k / K = 1 exactly at k = K
+        theta.append(np.linspace(-0.5 * np.pi, 0.5 * np.pi, m + 1))
+    rho, theta = np.concatenate(rho), np.concatenate(theta)
+    ends = np.isclose(np.abs(theta), 0.5 * np.pi, rtol=0.0, atol=1e-12)  # on the axis
+    if jitter > 0.0:
+        step = np.concatenate([[0.0]] + [np.full(m + 1, np.pi / m) for m in _ring_segments(rings)])
+        inner = ~ends & (rho < geometry.radius) & (rho > 0.0)
+        shift = np.random.default_rng(seed).uniform(-jitter, jitter, size=(int(inner.sum()), 2))
+        rho[inner] += shift[:, 0] * geometry.radius / rings
+        theta[inner] += shift[:, 1] * step[inner]
+    r = np.where(ends, 0.0, rho * np.cos(theta))
+    z = geometry.centre + np.where(ends, np.sign(theta) * rho, rho * np.sin(theta))
+    return np.column_stack([r, z])
 
 
 def _jitter(

@@ -19,6 +19,8 @@ FILM_ONLY |= {("geometry.lateral", "exact_velocity")}
 def _case(key: str, value) -> tuple[str, dict, str]:
     """Base scene, overrides and solver that exercise ``key = value`` in a valid scene."""
     base = "flat_film" if (key, value) in FILM_ONLY else "paper_drop"
+    if key.startswith("inertia.") or (key, value) == ("geometry.shape", "sphere"):
+        base = "drop_impact"  # inertia needs ω = 0, the sphere its own fields
     overrides = {**SMALL, key: value}
     if key == "suspension.closure" and value != "quadratic":
         overrides["time.orientation_method"] = "rk4"  # the exact integrator is quadratic only

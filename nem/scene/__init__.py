@@ -11,18 +11,21 @@ Sections and fields (``*`` = required; defaults otherwise)
 
 ``[fluid]`` *
     ``viscosity`` * [Pa s] > 0; ``density`` * [kg/m3] > 0; exactly one of ``omega`` [rad/s] >= 0
-    or ``omega_rpm`` [rpm] >= 0 (stored as ``omega`` in rad/s).
+    or ``omega_rpm`` [rpm] >= 0 (stored as ``omega`` in rad/s); ``gravity`` [m/s2] >= 0, acting
+    in −z (default 0).
 ``[suspension]`` *
     ``Np`` * >= 0; ``Dr`` * [1/s] >= 0; at most one of ``k`` in [-1, 1] or ``aspect_ratio`` >= 1
     (k = (r² − 1)/(r² + 1)), default k = 1 (the seed's k ≈ 1); ``closure`` in
     ``nem.physics.closures.CLOSURES`` (quadratic, linear, hybrid), default ``"quadratic"``.
 ``[geometry]`` *
-    ``shape`` * in ``"gaussian_drop" | "flat_film"``; ``height`` * [m] > 0 (H of the drop, h0 of
-    the film); ``width`` [m] > 0 (w of the drop, required for it, refused for the film);
-    ``radius`` * [m] > 0 (outer radius R of the initial domain, at most 3 w for the drop);
-    ``nodes`` * integer >= 20 (target node count); ``lateral`` in
-    ``"free" | "exact_traction" | "exact_velocity"``, default ``"free"`` (the exact ones only for
-    the film).
+    ``shape`` * in ``"gaussian_drop" | "flat_film" | "sphere"``; ``height`` [m] > 0 (H of the
+    drop, h0 of the film; required for both, refused for the sphere); ``width`` [m] > 0 (w of
+    the drop, required for it, refused otherwise); ``radius`` * [m] > 0 (outer radius R of the
+    initial domain, at most 3 w for the drop; R₀ of the sphere); ``gap`` [m] >= 0 (height of the
+    sphere's lowest point above the plate: its section is r >= 0, r² + (z − gap − R₀)² <= R₀²;
+    required for the sphere, refused otherwise; > 0 only with inertia); ``nodes`` * integer
+    >= 20 (target node count); ``lateral`` in ``"free" | "exact_traction" | "exact_velocity"``,
+    default ``"free"`` (the exact ones only for the film).
 ``[nem]``
     ``interpolant`` ``"sibson"`` | ``"laplace"`` (default ``"sibson"``); ``integration``
     ``"sscni"`` (SCNI on sub-cells, default) | ``"scni"`` (one cell per node) | ``"gauss"``
@@ -41,6 +44,14 @@ Sections and fields (``*`` = required; defaults otherwise)
     ``dt`` * [s] > 0; ``steps`` * integer >= 1; ``orientation_method`` ``"euler"`` (the seed's)
     | ``"rk4"`` | ``"exact"`` (default ``"exact"``); ``position_update`` ``"euler"`` |
     ``"midpoint"`` (default ``"euler"``).
+``[inertia]``
+    ``enabled`` bool, ρ Dv/Dt in the momentum equation (default false: Stokes flow; refused with
+    ``fluid.omega`` > 0, whose rotating frame would need Coriolis and v_θ); ``scheme``
+    ``"bdf2"`` | ``"euler"`` (backward Euler), default ``"bdf2"``; ``mass`` ``"consistent"`` |
+    ``"lumped"``, default ``"consistent"`` (``nem.solver.inertia.SCHEMES``, ``MASSES``).
+``[initial]``
+    ``velocity_z`` [m/s], the uniform initial velocity v = (0, velocity_z) of an inertial run
+    (default 0; must be 0 without inertia).
 ``[output]``
     ``vtk`` bool (default true); ``every`` integer >= 1, VTU every that many steps (default 1);
     ``orientation`` bool, evolve and write a even when Np = 0 (default false; with Np > 0 a is
@@ -62,6 +73,8 @@ from nem.scene.schema import (
     FemOptions,
     Fluid,
     Geometry,
+    InertiaOptions,
+    InitialState,
     NemOptions,
     OutputOptions,
     Scene,
@@ -76,6 +89,8 @@ __all__ = [
     "FemOptions",
     "Fluid",
     "Geometry",
+    "InertiaOptions",
+    "InitialState",
     "NemOptions",
     "OutputOptions",
     "Scene",

@@ -72,7 +72,7 @@ class Number:
         else:
             bounds = ((">", self.gt), (">=", self.ge), ("<=", self.le))
             text = " and ".join(f"{op} {b:g}" for op, b in bounds if b is not None)
-        return text + (f" [{self.unit}]" if self.unit else "")
+        return (text + (f" [{self.unit}]" if self.unit else "")).strip()
 
     def __call__(self, value: Any) -> float | None:
         if value is None and self.optional:

@@ -1,9 +1,9 @@
 """The sections of a scene and the rules of their fields (the field reference is ``nem.scene``).
 
 Every set of choices comes from the module that implements it (closures, orientation
-integrators, interpolants, integration rules, pressure spaces, quadrature degrees, FEM meshes and
-smoothings), so a scene can only ask for what the code can do, and a new option is added in one
-place.
+integrators, interpolants, integration rules, pressure spaces, quadrature degrees, inertia
+schemes and mass matrices, FEM meshes and smoothings), so a scene can only ask for what the code
+can do, and a new option is added in one place.
 """
 
 from __future__ import annotations
@@ -33,6 +33,8 @@ from nem.scene.rules import (
     check,
     rule_field,
 )
+from nem.solver.inertia import MASSES
+from nem.solver.inertia import SCHEMES as INERTIA_SCHEMES
 from nem.solver.integration import INTEGRATIONS
 from nem.solver.pressure import PRESSURES
 from nem.solver.quadrature import TRIANGLE_DEGREES
@@ -40,7 +42,7 @@ from nem.solver.quadrature import TRIANGLE_DEGREES
 RPM = 2.0 * math.pi / 60.0  # rad/s per revolution per minute
 
 #: Initial domains, implemented by :meth:`Geometry.profile` (and ``nem.layout``).
-SHAPES = ("gaussian_drop", "flat_film")
+SHAPES = ("gaussian_drop", "flat_film", "sphere")
 #: Lateral side r = R of a film piece: free, or the exact EBP traction / velocity (both steppers).
 LATERAL = ("free", "exact_traction", "exact_velocity")
 #: Node / vertex update over a step, implemented by both steppers' ``advance``.
@@ -51,7 +53,7 @@ MAX_DROP_RADIUS = 3.0  # R / w: beyond it the Gaussian edge is thinner than e^-9
 
 @dataclass(frozen=True)
 class Fluid(Section):
-    """Newtonian matrix fluid and spin speed."""
+    """Newtonian matrix fluid, spin speed and gravity (acting in −z)."""
 
     SECTION: ClassVar[str] = "fluid"
     INPUT_ONLY: ClassVar[tuple[str, ...]] = ("omega_rpm",)
@@ -59,6 +61,7 @@ class Fluid(Section):
     viscosity: float = rule_field(Number(gt=0, unit="Pa s"))
     density: float = rule_field(Number(gt=0, unit="kg/m3"))
     omega: float = rule_field(Number(ge=0, unit="rad/s"))
+    gravity: float = rule_field(Number(ge=0, unit="m/s2"), default=0.0)
 
     @property
     def omega_rpm(self) -> float:
@@ -115,35 +118,64 @@ class Suspension(Section):
 
 @dataclass(frozen=True)
 class Geometry(Section):
-    """Initial fluid domain in the (r, z) half-plane: 0 <= r <= radius, 0 <= z <= profile(r)."""
+    """Initial fluid domain in the (r, z) half-plane.
+
+    ``gaussian_drop`` and ``flat_film``: 0 <= r <= radius, 0 <= z <= profile(r). ``sphere``: the
+    half-disc section r >= 0, r² + (z − z_c)² <= radius² of a sphere of that radius centred on
+    the axis at z_c = gap + radius, its lowest point ``gap`` above the plate.
+    """
 
     SECTION: ClassVar[str] = "geometry"
 
     shape: str = rule_field(Choice(SHAPES))
-    height: float = rule_field(Number(gt=0, unit="m"))
     radius: float = rule_field(Number(gt=0, unit="m"))
     nodes: int = rule_field(Integer(MIN_NODES, 10_000_000))
+    height: float | None = rule_field(Number(gt=0, unit="m", optional=True), default=None)
     width: float | None = rule_field(Number(gt=0, unit="m", optional=True), default=None)
+    gap: float | None = rule_field(Number(ge=0, unit="m", optional=True), default=None)
     lateral: str = rule_field(Choice(LATERAL), default="free")
 
     def _cross_check(self) -> None:
-        if self.shape == "flat_film":
-            if self.width is not None:
-                self._refuse("width", 'not used by shape "flat_film": leave it out')
+        if self.shape == "sphere":
+            self._only_for("sphere", needs=("gap",), refuses=("height", "width"), gap=">= 0")
+        elif self.shape == "flat_film":
+            self._only_for("flat_film", needs=("height",), refuses=("width", "gap"))
             return
-        if self.width is None:
-            raise SceneError(
-                'geometry.width is missing: required for shape "gaussian_drop", > 0 [m]',
-                field="geometry.width",
-            )
+        else:
+            self._only_for("gaussian_drop", needs=("height", "width"), refuses=("gap",))
+            if self.radius > MAX_DROP_RADIUS * self.width:
+                self._refuse("radius", f"must be <= {MAX_DROP_RADIUS:g} * geometry.width [m]")
         if self.lateral != "free":
-            self._refuse("lateral", 'must be "free" for shape "gaussian_drop"')
-        if self.radius > MAX_DROP_RADIUS * self.width:
-            self._refuse("radius", f"must be <= {MAX_DROP_RADIUS:g} * geometry.width [m]")
+            self._refuse("lateral", f'must be "free" for shape "{self.shape}"')
+
+    def _only_for(
+        self, shape: str, *, needs: tuple[str, ...], refuses: tuple[str, ...], gap: str = "> 0"
+    ) -> None:
+        """Require the fields ``needs`` and refuse ``refuses`` for ``shape``."""
+        for name in needs:
+            if getattr(self, name) is None:
+                bound = gap if name == "gap" else "> 0"
+                raise SceneError(
+                    f'geometry.{name} is missing: required for shape "{shape}", {bound} [m]',
+                    field=f"geometry.{name}",
+                )
+        for name in refuses:
+            if getattr(self, name) is not None:
+                self._refuse(name, f'not used by shape "{shape}": leave it out')
+
+    @property
+    def centre(self) -> float:
+        """z of the sphere's centre [m] (``sphere`` only)."""
+        return self.gap + self.radius
 
     def profile(self, r: Any) -> np.ndarray:
-        """Initial thickness h0(r) [m], vectorised; 0 outside 0 <= r <= radius."""
+        """Initial thickness h0(r) [m], vectorised; 0 outside 0 <= r <= radius.
+
+        A sphere off the plate is not a layer on it: ValueError.
+        """
         r = np.asarray(r, dtype=float)
+        if self.shape == "sphere":
+            raise ValueError('shape "sphere" has no thickness profile h0(r): it is off the plate')
         if self.shape == "gaussian_drop":
             h = self.height * np.exp(-((r / self.width) ** 2))
         else:
@@ -151,7 +183,9 @@ class Geometry(Section):
         return np.where((r >= 0) & (r <= self.radius), h, 0.0)
 
     def area(self) -> float:
-        """Area of the (r, z) section [m²]: ∫ h0 dr over [0, R]."""
+        """Area of the (r, z) section [m²]: ∫ h0 dr over [0, R], π R² / 2 for the sphere."""
+        if self.shape == "sphere":
+            return 0.5 * math.pi * self.radius**2
         if self.shape == "gaussian_drop":
             return (
                 0.5
@@ -163,7 +197,9 @@ class Geometry(Section):
         return self.height * self.radius
 
     def volume(self) -> float:
-        """Fluid volume [m³]: 2π ∫ r h0 dr over [0, R]."""
+        """Fluid volume [m³]: 2π ∫ r h0 dr over [0, R], 4π R³ / 3 for the sphere."""
+        if self.shape == "sphere":
+            return 4.0 / 3.0 * math.pi * self.radius**3
         if self.shape == "gaussian_drop":
             cut = math.exp(-((self.radius / self.width) ** 2))
             return math.pi * self.height * self.width**2 * (1.0 - cut)
@@ -214,6 +250,26 @@ class TimeOptions(Section):
 
 
 @dataclass(frozen=True)
+class InertiaOptions(Section):
+    """The inertia term ρ Dv/Dt of the momentum equation (``nem.solver.inertia``)."""
+
+    SECTION: ClassVar[str] = "inertia"
+
+    enabled: bool = rule_field(Flag(), default=False)
+    scheme: str = rule_field(Choice(INERTIA_SCHEMES), default="bdf2")
+    mass: str = rule_field(Choice(MASSES), default="consistent")
+
+
+@dataclass(frozen=True)
+class InitialState(Section):
+    """The initial velocity of an inertial run: uniform, v = (0, velocity_z)."""
+
+    SECTION: ClassVar[str] = "initial"
+
+    velocity_z: float = rule_field(Number(unit="m/s"), default=0.0)
+
+
+@dataclass(frozen=True)
 class OutputOptions(Section):
     """What the run writes."""
 
@@ -231,6 +287,8 @@ SECTIONS: dict[str, type[Section]] = {
     "nem": NemOptions,
     "fem": FemOptions,
     "time": TimeOptions,
+    "inertia": InertiaOptions,
+    "initial": InitialState,
     "output": OutputOptions,
 }
 REQUIRED = ("fluid", "suspension", "geometry", "time")
@@ -249,7 +307,33 @@ class Scene(Section):
     nem: NemOptions = rule_field(Instance(NemOptions))
     fem: FemOptions = rule_field(Instance(FemOptions))
     time: TimeOptions = rule_field(Instance(TimeOptions))
+    inertia: InertiaOptions = rule_field(Instance(InertiaOptions))
+    initial: InitialState = rule_field(Instance(InitialState))
     output: OutputOptions = rule_field(Instance(OutputOptions))
+
+    def _cross_check(self) -> None:
+        inertial = self.inertia.enabled
+        if inertial and self.fluid.omega > 0.0:
+            raise SceneError(
+                "inertia.enabled = true is not allowed with fluid.omega > 0: in the rotating "
+                "frame inertia brings the Coriolis force and the swirl velocity v_θ, which this "
+                "(v_r, v_z) model does not carry; set fluid.omega = 0 or inertia.enabled = false",
+                field="inertia.enabled",
+            )
+        if not inertial and self.initial.velocity_z != 0.0:
+            raise SceneError(
+                f"initial.velocity_z = {self.initial.velocity_z!r} is not allowed: a Stokes run "
+                "(inertia.enabled = false) has no initial velocity; it must be 0",
+                field="initial.velocity_z",
+            )
+        g = self.geometry
+        if not inertial and g.shape == "sphere" and g.gap > 0.0:
+            raise SceneError(
+                f"geometry.gap = {g.gap!r} is not allowed without inertia: a Stokes drop off the "
+                "plate is free to translate (a singular system); set inertia.enabled = true or "
+                "geometry.gap = 0",
+                field="geometry.gap",
+            )
 
     def to_dict(self) -> dict[str, Any]:
         """The resolved scene, JSON-able, SI (omega in rad/s, k not aspect_ratio)."""

@@ -4,6 +4,8 @@ Per step: orientation a at the nodes by ``nem.physics.orientation.step`` with th
 gradient (SCNI-smoothed; the seed's eq. 30 is undefined at the nodes); nodes move with the fluid,
 x ← x + Δt v (eq. 27, or the midpoint rule); Delaunay + α-shape again; the mixed Stokes problem
 is solved on the new cloud. A node that reaches the plate is put on it and sticks (no slip).
+With ``[inertia] enabled`` the solve carries ρ Dv/Dt (``nem.solver.inertia``): the nodes carry
+their velocities between steps, the step-0 velocity is the scene's initial one, not a solve.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from nem.io import Snapshot, header_for
 from nem.layout import initial_nodes, validate_meridian_nodes
 from nem.physics import kinematics, orientation
 from nem.scene import Scene
+from nem.solver import inertia
 from nem.solver.integration import node_gradients, scni_rule
 from nem.solver.problem import (
     SHAPE_FUNCTIONS,
@@ -36,6 +39,9 @@ from nem.solver.stokes import StokesSolution, solve_stokes, traction_vector
 # A node moving further than this many initial spacings in one step tangles the cloud: the
 # α-shape of the next step would be meaningless, so the run stops with the reason instead.
 MAX_STEP_SPACINGS = 5.0
+# A node landing on the plate closer than this many initial spacings to a node already there
+# would nearly coincide with it (the same as node insertion's crowding limit).
+CROWD_SPACINGS = 0.25
 
 
 class NemStepper:
@@ -63,14 +69,20 @@ class NemStepper:
         # median spacing of a thinning film shrinks with its thickness and would tear it
         self.spacing = nodal_spacing(self.nodes)
         self.a = np.broadcast_to(np.eye(3) / 3.0, (n, 3, 3)).copy()
+        # the nodes' velocities of the last steps (inertia only; set by the first solve)
+        self.history: inertia.VelocityHistory | None = None
         self.timings: dict[str, float] = {}
 
     # -- driver protocol -------------------------------------------------------------------
     def header(self) -> dict:
         return {**header_for(self.scene, self.name), "nem": dataclasses.asdict(self.method)}
 
-    def solve(self) -> None:
-        """Geometry, shape functions, assembly and solve on the current cloud."""
+    def solve(self, dt: float | None = None, scheme: str | None = None) -> None:
+        """Geometry, shape functions, assembly and solve on the current cloud.
+
+        With inertia, ``dt`` is the step that ends here (None: the initial state, no solve) and
+        ``scheme`` overrides the scene's (the midpoint predictor uses backward Euler).
+        """
         tic = time.perf_counter()
         try:
             self.domain = alpha_shape(self.nodes, self.scene.nem.alpha, h=self.spacing)
@@ -92,7 +104,10 @@ class NemStepper:
         except InputError as exc:  # a degenerate cloud the shape functions cannot handle
             raise BlowUp(f"shape functions failed: {exc}") from exc
         t_shape = time.perf_counter() - tic
-        self.solution = self._solve_stokes()
+        if self.scene.inertia.enabled and dt is None:
+            self.solution = self._initial_state()
+        else:
+            self.solution = self._solve_stokes(dt, scheme)
         self.timings = {
             "geometry_s": t_geometry,
             "shape_s": t_shape,
@@ -119,11 +134,13 @@ class NemStepper:
         start, material = self.nodes.copy(), self.domain.triangles
         if self.scene.time.position_update == "midpoint":
             self._move(start, 0.5 * dt, self.solution.velocity)
-            self.solve()
+            self.solve(0.5 * dt, "euler")
         self._move(start, dt, self.solution.velocity)
         if self.scene.nem.split_length > 0.0:
             self._split_long_edges(material)
-        self.solve()
+        self.solve(dt)
+        if self.history is not None:
+            self.history = self.history.advanced(self.solution.velocity, dt)
 
     def snapshot(self) -> Snapshot:
         n = len(self.nodes)
@@ -137,6 +154,9 @@ class NemStepper:
             "max_eig_a": float(eig.max()),
             "n_nodes": n,
             "n_triangles": int(len(self.domain.triangles)),
+            # the wetted radius: the outermost node on the plate (0 before contact)
+            "r_contact": float(self.nodes[self.on_plate, 0].max(initial=0.0)),
+            **self._inertia_record(),
             **self.timings,
         }
         point_data = {
@@ -163,12 +183,57 @@ class NemStepper:
             grad_z @ v[:, 1],
         )
 
-    def _solve_stokes(self) -> StokesSolution:
+    def _initial_state(self) -> StokesSolution:
+        """Step 0 of an inertial run: the scene's uniform velocity, zero on the plate nodes.
+
+        The velocity is the initial condition, not a solve; no pressure is computed for it
+        (written as 0).
+        """
+        v = np.zeros((len(self.nodes), 2))
+        v[:, 1] = self.scene.initial.velocity_z
+        v[self.on_plate] = 0.0
+        self.history = inertia.VelocityHistory(v)
+        zero = np.zeros(len(self.nodes))
+        return StokesSolution(v, zero, zero, {"assembly_s": 0.0, "solve_s": 0.0})
+
+    def _inertia_terms(self, dt: float | None, scheme: str | None):
+        """(mass block, load) of ρ Dv/Dt for a step ``dt`` ending now; (None, None) without."""
+        o = self.scene.inertia
+        if not o.enabled:
+            return None, None
+        if dt is None or self.history is None:
+            raise ValueError("an inertial solve needs the step dt and the carried velocities")
+        return inertia.inertia_terms(
+            self.rule,
+            self.history,
+            dt,
+            density=self.scene.fluid.density,
+            scheme=scheme or o.scheme,
+            mass=o.mass,
+        )
+
+    def _inertia_record(self) -> dict:
+        """Kinetic energy of an inertial run, for the step record."""
+        if not self.scene.inertia.enabled:
+            return {}
+        energy = inertia.kinetic_energy(
+            self.rule,
+            self.solution.velocity,
+            density=self.scene.fluid.density,
+            mass=self.scene.inertia.mass,
+        )
+        return {"kinetic_energy": energy}
+
+    def _solve_stokes(self, dt: float | None = None, scheme: str | None = None) -> StokesSolution:
         s, rule = self.scene, self.rule
         n = len(self.nodes)
         a_points = orientation_at_points(rule, self.a) if s.suspension.Np > 0.0 else None
         rho_w2 = s.fluid.density * s.fluid.omega**2
-        force = (rho_w2 * rule.source_points[:, 0], np.zeros(len(rule.source_points)))
+        force = (
+            rho_w2 * rule.source_points[:, 0],
+            np.full(len(rule.source_points), -s.fluid.density * s.fluid.gravity),
+        )
+        mass, inertia_load = self._inertia_terms(dt, scheme)
         dofs = [np.flatnonzero(self.on_plate), n + np.flatnonzero(self.on_plate)]
         dofs.append(np.flatnonzero(self.on_axis & ~self.on_plate))
         values = [np.zeros(len(d)) for d in dofs]
@@ -190,6 +255,8 @@ class NemStepper:
                 load = traction_vector(
                     self.nodes, edges[self.on_lateral[edges].all(axis=1)], film.traction
                 )
+        if inertia_load is not None:
+            load = inertia_load if load is None else load + inertia_load
         return solve_stokes(
             self.domain,
             rule,
@@ -203,6 +270,7 @@ class NemStepper:
             closure=s.suspension.closure,
             load=load,
             stabilisation=self.method.stabilisation,
+            mass=mass,
         )
 
     def _split_long_edges(self, triangles: NDArray) -> None:
@@ -212,7 +280,8 @@ class NemStepper:
         a midpoint lies in the fluid. Lagrangian nodes spread radially while the film thins;
         without new nodes the stretched triangles outgrow α and the film tears (PFEM practice,
         DESIGN §3). The new node takes the mean of its edge's a (still symmetric, of unit trace
-        and positive semi-definite) and the boundary flags its two ends share.
+        and positive semi-definite), of its carried velocities (inertia) and the boundary flags
+        its two ends share.
         """
         edges = np.unique(
             np.sort(
@@ -230,10 +299,12 @@ class NemStepper:
         new = 0.5 * (self.nodes[i] + self.nodes[j])
         # skip a midpoint that would crowd an existing node (a non-Gabriel Delaunay edge)
         near, _ = cKDTree(self.nodes).query(new)
-        ok = near > 0.25 * self.spacing
+        ok = near > CROWD_SPACINGS * self.spacing
         i, j, new = i[ok], j[ok], new[ok]
         self.nodes = np.concatenate([self.nodes, new])
         self.a = np.concatenate([self.a, 0.5 * (self.a[i] + self.a[j])])
+        if self.history is not None:
+            self.history = self.history.with_midpoints(i, j)
         for flag in ("on_plate", "on_axis", "on_lateral"):
             mask = getattr(self, flag)
             setattr(self, flag, np.concatenate([mask, mask[i] & mask[j]]))
@@ -248,14 +319,42 @@ class NemStepper:
             )
 
     def _move(self, start: NDArray, dt: float, velocity: NDArray) -> None:
-        """x ← start + dt v; nodes reaching the plate are put on it and stick."""
+        """x ← start + dt v; nodes reaching the plate are put on it and stick (``_land``)."""
         self._check_displacement(dt, velocity)
-        moved = start + dt * velocity
-        landed = moved[:, 1] <= 0.0
-        moved[landed, 1] = 0.0
-        self.on_plate = self.on_plate | landed
+        moved = self._land(start, start + dt * velocity)
         moved[self.on_axis, 0] = 0.0  # v_r = 0 on the axis is exact; remove round-off drift
         try:
             self.nodes = validate_meridian_nodes(moved)
         except InputError as exc:  # a node crossed the axis, or a position is not finite
             raise BlowUp(f"node position: {exc}") from exc
+
+    def _land(self, start: NDArray, moved: NDArray) -> NDArray:
+        """Plate contact: nodes that reach z <= 0 (or the plate by the boundary rule) land on it.
+
+        A landed node is put on z = 0 and is a no-slip plate node from then on (plate nodes stay
+        on the plate, also one that landed in a midpoint's half step). Near a no-slip plate the
+        fluid approaches it only like v_z ∝ z², so a node that would land within
+        CROWD_SPACINGS of a node already there (or of another node landing in the same move)
+        overshot in the explicit position update: it goes half-way down instead, and the cloud
+        keeps no coincident nodes.
+        """
+        moved[self.on_plate, 1] = 0.0
+        reach = (moved[:, 1] <= 0.0) | on_line(moved[:, 1], 0.0, nearest_distances(moved))
+        reach &= ~self.on_plate
+        if not reach.any():
+            return moved
+        candidates = np.flatnonzero(reach)
+        foot = np.column_stack([moved[candidates, 0], np.zeros(len(candidates))])
+        limit = CROWD_SPACINGS * self.spacing
+        crowded = np.zeros(len(candidates), dtype=bool)
+        if self.on_plate.any():
+            near, _ = cKDTree(moved[self.on_plate]).query(foot)
+            crowded |= near < limit
+        for a, b in cKDTree(foot).query_pairs(limit):  # two landing on one spot: the later waits
+            crowded[max(a, b)] = True
+        land, wait = candidates[~crowded], candidates[crowded]
+        moved[land, 1] = 0.0
+        moved[wait, 1] = 0.5 * start[wait, 1]
+        self.on_plate = self.on_plate.copy()
+        self.on_plate[land] = True
+        return moved

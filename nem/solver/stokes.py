@@ -74,6 +74,7 @@ def solve_stokes(
     closure: str = "quadratic",
     load: NDArray | None = None,
     stabilisation: float = 0.0,
+    mass: sp.spmatrix | None = None,
 ) -> StokesSolution:
     """Solve for nodal velocity and pressure.
 
@@ -85,10 +86,15 @@ def solve_stokes(
     stabilisation : δ of the pressure-jump term −(δ/η) Σ_e |e|² r_e [p]_e [q]_e over the
         Delaunay edges joining two node pressures (node pressure only, ignored for triangle
         pressure; 0 = none).
+    mass : extra velocity-block matrix (2n × 2n) added to K before the Dirichlet values are
+        eliminated: the inertia term (ρ c₀/Δt) M of ``nem.solver.inertia`` (its right-hand
+        side comes in ``load``).
     """
     n = len(domain.nodes)
     tic = time.perf_counter()
     k = viscous_matrix(rule, eta=eta, Np=Np, a=a_points, closure=closure)
+    if mass is not None:
+        k = (k + mass).tocsr()
     f = body_force_vector(rule, *body_force)
     if load is not None:
         f = f + load

@@ -1,0 +1,139 @@
+"""Drop impact: the sphere scene and its checks, the ring layout, the plate contact of a falling
+drop (NEM and FEM), and ``nem check``'s Reynolds number."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+from nem.cli import main
+from nem.driver import run
+from nem.layout import initial_nodes, spacing
+from nem.scene import SceneError, load_scene
+from nem.solver.stepper import CROWD_SPACINGS, NemStepper
+from nem.solvers import make_stepper
+
+IMPACT = load_scene("scenes/drop_impact.toml")
+
+
+def test_is_the_shipped_impact_scene_the_documented_one():
+    f, g = IMPACT.fluid, IMPACT.geometry
+    assert IMPACT.inertia.enabled and f.omega == 0.0 and f.gravity == pytest.approx(9.81)
+    assert g.shape == "sphere" and 0.0 < g.gap < spacing(g)  # just above the plate
+    re = f.density * abs(IMPACT.initial.velocity_z) * g.radius / f.viscosity
+    assert re == pytest.approx(100.0)
+
+
+def test_does_nem_check_state_the_reynolds_number_and_no_surface_tension(capsys):
+    assert main(["check", "scenes/drop_impact.toml"]) == 0
+    out = capsys.readouterr().out
+    assert "# Re = rho |U| R0 / eta = 100" in out
+    assert "We = infinity" in out
+
+
+REFUSED = [
+    ({"fluid.omega": 10.0}, "inertia.enabled", "Coriolis"),
+    ({"inertia.enabled": False}, "initial.velocity_z", "Stokes"),
+    ({"inertia.enabled": False, "initial.velocity_z": 0.0}, "geometry.gap", "singular"),
+    ({"geometry.gap": None}, "geometry.gap", "required"),
+    ({"geometry.gap": -1e-5}, "geometry.gap", ">= 0"),
+    ({"geometry.height": 1e-3}, "geometry.height", "not used"),
+    ({"geometry.width": 1e-3}, "geometry.width", "not used"),
+    ({"geometry.lateral": "exact_traction"}, "geometry.lateral", "free"),
+    ({"fluid.gravity": -9.81}, "fluid.gravity", ">= 0"),
+    ({"initial.velocity_z": "fast"}, "initial.velocity_z", "number"),
+    ({"inertia.scheme": "bdf3"}, "inertia.scheme", "bdf2"),
+    ({"inertia.mass": "diagonal"}, "inertia.mass", "lumped"),
+    ({"inertia.enabled": 1}, "inertia.enabled", "true or false"),
+]
+
+
+@pytest.mark.parametrize(("overrides", "field", "words"), REFUSED, ids=[r[1] for r in REFUSED])
+def test_is_a_bad_impact_scene_refused_naming_the_field(overrides, field, words):
+    with pytest.raises(SceneError) as caught:
+        IMPACT.with_overrides(overrides)
+    assert caught.value.field == field
+    assert words in str(caught.value)
+
+
+def test_do_the_other_shapes_refuse_a_gap_and_keep_their_height():
+    drop = load_scene("scenes/paper_drop.toml")
+    with pytest.raises(SceneError, match="geometry.gap"):
+        drop.with_overrides({"geometry.gap": 0.0})
+    with pytest.raises(SceneError, match='height is missing: required for shape "gaussian_drop"'):
+        drop.with_overrides({"geometry.height": None})
+
+
+def test_are_the_sphere_section_area_and_volume_exact_and_has_it_no_profile():
+    g = IMPACT.geometry
+    assert g.area() == pytest.approx(0.5 * math.pi * g.radius**2, rel=1e-15)
+    assert g.volume() == pytest.approx(4 / 3 * math.pi * g.radius**3, rel=1e-15)
+    with pytest.raises(ValueError, match="no thickness profile"):
+        g.profile(0.0)
+
+
+@pytest.mark.parametrize("nodes", [50, 300, 1000, 4000])
+def test_does_the_ring_layout_give_the_count_and_nodes_on_the_circle_and_axis(nodes):
+    g = IMPACT.with_overrides({"geometry.nodes": nodes}).geometry
+    x = initial_nodes(g)
+    assert abs(len(x) - nodes) <= 0.1 * nodes
+    rho = np.hypot(x[:, 0], x[:, 1] - g.centre)
+    assert rho.max() == pytest.approx(g.radius, rel=1e-15)
+    assert np.all(x[:, 0] >= 0.0) and np.all(rho <= g.radius * (1 + 1e-15))
+    axis = x[x[:, 0] == 0.0, 1]
+    assert axis.min() == pytest.approx(g.gap, abs=1e-15 * g.radius)
+    assert axis.max() == pytest.approx(g.gap + 2 * g.radius, rel=1e-15)
+    # about a spacing apart everywhere: no near-coincident nodes, no holes
+    near = cKDTree(x).query(x, k=2)[0][:, 1] / spacing(g)
+    assert near.min() > 0.5 and near.max() < 1.5
+
+
+def test_does_jitter_keep_the_sphere_nodes_apart_and_inside():
+    g = IMPACT.with_overrides({"geometry.nodes": 300}).geometry
+    x = initial_nodes(g, jitter=0.4, seed=2)
+    assert cKDTree(x).query(x, k=2)[0][:, 1].min() > 0.05 * spacing(g)
+    assert np.all(np.hypot(x[:, 0], x[:, 1] - g.centre) <= g.radius * (1 + 1e-15))
+    assert not np.array_equal(x, initial_nodes(g))
+
+
+def test_does_a_falling_drop_land_spread_and_keep_its_volume():
+    scene = IMPACT.with_overrides({"geometry.nodes": 150, "time.steps": 12, "time.dt": 4e-5})
+    stepper = NemStepper(scene)
+    result = run(scene, stepper, None, progress=False)
+    assert result.status == "ok", result.reason
+    r = [rec["r_contact"] for rec in result.records]
+    assert r[0] == 0.0 and r[-1] > 0.5 * scene.geometry.radius
+    assert np.all(np.diff(r) >= 0.0)  # no-slip contact: the wetted radius never recedes
+    v0 = result.records[0]["volume"]
+    assert abs(result.records[-1]["volume"] / v0 - 1.0) < 0.01
+    energy = [rec["kinetic_energy"] for rec in result.records]
+    assert energy[-1] < energy[0]  # the plate and viscosity take kinetic energy
+    plate = stepper.nodes[stepper.on_plate]
+    assert np.all(plate[:, 1] == 0.0) and np.all(stepper.solution.velocity[stepper.on_plate] == 0)
+    # no two plate nodes closer than the crowding limit: landing keeps the cloud regular
+    pairs = cKDTree(plate).query_pairs(CROWD_SPACINGS * stepper.spacing)
+    assert not pairs
+
+
+def test_does_a_node_that_would_crowd_a_plate_node_wait_above_it():
+    stepper = NemStepper(IMPACT.with_overrides({"geometry.nodes": 60, "geometry.gap": 0.0}))
+    bottom = np.flatnonzero(stepper.on_plate)
+    assert len(bottom) == 1  # the sphere touches the plate at its lowest node
+    above = np.argmin(np.where(stepper.on_axis & ~stepper.on_plate, stepper.nodes[:, 1], np.inf))
+    start = stepper.nodes.copy()
+    moved = start.copy()
+    moved[above, 1] = -1e-6  # would land on the lowest node's spot
+    out = stepper._land(start, moved)
+    assert not stepper.on_plate[above] and out[above, 1] == pytest.approx(0.5 * start[above, 1])
+
+
+def test_does_the_fem_baseline_carry_inertia_and_land_vertices_on_the_plate():
+    scene = IMPACT.with_overrides({"geometry.nodes": 150, "time.steps": 3, "time.dt": 4e-5})
+    stepper = make_stepper(scene, "fem-p2p1")
+    result = run(scene, stepper, None, progress=False)
+    assert result.status == "ok", result.reason
+    assert result.records[0]["max_speed"] == pytest.approx(1.0, rel=1e-12)  # the initial state
+    assert result.records[-1]["r_contact"] > 0.0
+    v = stepper.solution.velocity_at_vertices()
+    assert np.all(v[stepper.on_plate] == 0.0)
