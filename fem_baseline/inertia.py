@@ -25,7 +25,7 @@ from skfem import BilinearForm, CellBasis, ElementTriP1, ElementVector, LinearFo
 
 from nem.solver.inertia import VelocityHistory, bdf_coefficients
 
-__all__ = ["inertia_system", "mass", "uniform_velocity"]
+__all__ = ["inertia_system", "kinetic_energy", "mass", "uniform_velocity"]
 
 
 @BilinearForm
@@ -82,3 +82,9 @@ def inertia_system(
 def uniform_velocity(vb: CellBasis, velocity_z: float) -> NDArray:
     """DOFs of v = (0, velocity_z) in the basis (L² projection: exact, constants are in it)."""
     return vb.project(lambda x: np.stack([0.0 * x[0], velocity_z + 0.0 * x[0]]))
+
+
+def kinetic_energy(solution, density: float) -> float:
+    """E = ½ ρ ∫ |v|² dV = π ρ uᵀ M u [J] of a solution's velocity DOFs (2π r dΩ)."""
+    u = solution.u
+    return float(np.pi * density * u @ (asm(mass, solution.velocity_basis) @ u))

@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 from skfem import Basis, MeshTri
 
 from fem_baseline import ale
-from fem_baseline.inertia import inertia_system, uniform_velocity
+from fem_baseline.inertia import inertia_system, kinetic_energy, uniform_velocity
 from fem_baseline.mesh import mesh_profile, mesh_sphere, plate_facets
 from fem_baseline.pairs import get_pair
 from fem_baseline.quality import mesh_quality, signed_areas
@@ -145,6 +145,8 @@ class FemStepper:
             "pressure_null_space": sol.diagnostics["pressure_null_space"],
             "r_contact": float(mesh.p[0, self.on_plate].max(initial=0.0)),
         }
+        if self.scene.inertia.enabled:
+            record["kinetic_energy"] = kinetic_energy(sol, self.scene.fluid.density)
         return Snapshot(
             points=mesh.p.T,
             triangles=mesh.t.T,

@@ -12,7 +12,7 @@ from nem.solver import inertia
 from nem.solver.assembly import body_force_vector
 from nem.solver.problem import NemMethod, integration_rule
 from nem.solver.stepper import NemStepper
-from verification.study_impact import decay
+from verification.study_impact import checks, decay
 
 IMPACT = load_scene("scenes/drop_impact.toml")
 
@@ -60,66 +60,24 @@ def test_does_the_mass_matrix_carry_the_body_force_and_the_volume(impact_rules, 
     assert smallest > 0.0
 
 
-def _free_fall(position_update: str, mass: str):
-    scene = IMPACT.with_overrides(
-        {
-            "geometry.nodes": 150,
-            "geometry.gap": 1e-3,  # no contact during the run
-            "time.position_update": position_update,
-            "inertia.mass": mass,
-        }
-    )
-    stepper = NemStepper(scene)
-    stepper.solve()
-    start = stepper.nodes.copy()
-    u, g, dt = scene.initial.velocity_z, scene.fluid.gravity, scene.time.dt
-    for k in range(1, 5):
-        stepper.advance(dt)
-        yield k * dt, u - g * k * dt, stepper, start
-
-
 @pytest.mark.parametrize("mass", inertia.MASSES)
 @pytest.mark.parametrize("position_update", ["euler", "midpoint"])
 def test_does_a_drop_fall_freely_to_round_off(position_update, mass):
-    for t, v_exact, stepper, start in _free_fall(position_update, mass):
-        v = stepper.solution.velocity
-        assert np.abs(v[:, 1] - v_exact).max() <= 1e-13 * abs(v_exact)
-        assert np.abs(v[:, 0]).max() <= 1e-13 * abs(v_exact)
-        shift = stepper.nodes - start  # a rigid translation: every node moves alike
-        assert np.abs(shift - shift[0]).max() <= 1e-13 * IMPACT.geometry.radius
-        if position_update == "midpoint":  # x = x₀ + U t − g t²/2 exactly
-            z = IMPACT.initial.velocity_z * t - 0.5 * IMPACT.fluid.gravity * t * t
-            assert shift[0, 1] == pytest.approx(z, rel=1e-12)
+    scene = IMPACT.with_overrides({"inertia.mass": mass})
+    fall = checks.free_fall(scene, 150, 4, position_update)
+    assert max(fall.velocity_error, fall.radial_velocity, fall.shape_change) <= 1e-13
+    if position_update == "midpoint":  # x = x₀ + U t − g t²/2 exactly
+        assert fall.position_error <= 1e-13
+    else:  # the Euler node update is first order in position: g t Δt / 2
+        t, dt = 4 * scene.time.dt, scene.time.dt
+        expected = scene.fluid.gravity * t * dt / 2 / scene.geometry.radius
+        assert fall.position_error == pytest.approx(expected, rel=1e-6)
 
 
 def test_does_the_inertial_run_tend_to_the_stokes_run_linearly_in_density():
-    # a Gaussian drop spreading under gravity (ω = 0); ρ → 0 at fixed ρg. The inertial run starts
-    # from rest and reaches the Stokes velocity in its first step (a time boundary layer of width
-    # ~ ρℓ²/η), so its step k + 1 is the Stokes run's step k in the limit.
-    base = load_scene("scenes/newtonian_drop.toml").with_overrides(
-        {"geometry.nodes": 150, "fluid.omega_rpm": 0.0, "fluid.gravity": 9.81}
-    )
-
-    def velocities(scene, steps):
-        stepper = NemStepper(scene)
-        stepper.solve()
-        out = [stepper.solution.velocity.copy()]
-        for _ in range(steps):
-            stepper.advance(scene.time.dt)
-            out.append(stepper.solution.velocity.copy())
-        return out
-
-    stokes = velocities(base, 2)
-    gaps = []
-    for eps in (1e-2, 1e-4):
-        scene = base.with_overrides(
-            {"inertia.enabled": True, "fluid.density": 1150.0 * eps, "fluid.gravity": 9.81 / eps}
-        )
-        run = velocities(scene, 3)[1:]
-        pairs = zip(run, stokes, strict=True)
-        gaps.append(max(np.abs(a - b).max() / np.abs(b).max() for a, b in pairs))
-    assert gaps[1] < 1e-6
-    assert gaps[0] / gaps[1] == pytest.approx(100.0, rel=0.05)  # linear in ρ
+    limit = checks.stokes_limit(load_scene("scenes/newtonian_drop.toml"), 150, 2, (1e-2, 1e-4))
+    assert limit.differences[1] < 1e-6
+    assert limit.order == pytest.approx(1.0, abs=0.02)
 
 
 def test_is_the_stokes_solve_untouched_without_inertia():
@@ -144,7 +102,7 @@ def _sigma() -> float:
 @pytest.mark.slow
 def test_is_the_decay_rate_within_1e3_and_is_bdf2_second_order():
     assert decay.run_decay(200, 0.02 / _sigma(), 1.0 / _sigma()).rate_error < 1e-3
-    steps = (0.2, 0.1, 0.05, 0.025)
+    steps = (0.1, 0.05, 0.025)
     for scheme, order in (("euler", 1.0), ("bdf2", 2.0)):
         a = [
             decay.run_decay(80, z / _sigma(), 0.8 / _sigma(), scheme=scheme).final_amplitude

@@ -58,6 +58,7 @@ def test_bad_step_selection_names_the_value(run: Path, spec: str) -> None:
     ("name", "options", "expected"),
     [
         ("velocity", ["--steps", "1"], ["velocity_step_0001.png"]),
+        ("velocity", ["--steps", "1", "--field", "pressure"], ["velocity_pressure_step_0001.png"]),
         (
             "orientation",
             ["--steps", "1"],

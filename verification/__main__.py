@@ -31,6 +31,7 @@ STUDIES = (
     "stability",
     "rheology",
     "paper_figures",
+    "impact",
     "performance",
 )
 

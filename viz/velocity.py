@@ -1,11 +1,12 @@
-"""Velocity snapshots like the seed's Fig. 9: the (r, z) section coloured by |v| with arrows.
+"""Velocity snapshots like the seed's Fig. 9: the (r, z) section coloured by a field with arrows.
 
-At each chosen step the section is coloured by the speed |v| and an arrow of (v_r, v_z)
-(v_θ = 0) is drawn at every ``--every``-th node; the fastest arrow of the step is
-``--arrow-scale`` mean node spacings long. ``--zscale`` stretches the section in z and the
-arrows' z component with it, so arrows stay tangent to the drawn free surface.
+At each chosen step the section is coloured by ``--field`` (default the speed |v|; any field of
+``viz/_fields.py``, e.g. ``pressure``) and an arrow of (v_r, v_z) (v_θ = 0) is drawn at every
+``--every``-th node; the fastest arrow of the step is ``--arrow-scale`` mean node spacings long.
+``--zscale`` stretches the section in z and the arrows' z component with it, so arrows stay
+tangent to the drawn free surface.
 
-Writes ``velocity_<step>.png`` into DIR::
+Writes ``velocity_<step>.png`` (``velocity_<field>_<step>.png`` for another field) into DIR::
 
     python viz/velocity.py out/paper_drop-nem/series.pvd --out reports/figures \\
         --steps 0,-1 --every 1 --arrow-scale 2 --size 1600 800
@@ -18,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 import pyvista as pv
-from _fields import R, Z, scalar, spacing
+from _fields import FIELDS, R, Z, scalar, spacing
 from _render import bar, bounds_of, label_time, parser, plotter, save, section, view_section
 from _series import read_series, select
 
@@ -49,13 +50,14 @@ def render(
     arrow_scale: float,
     every: int,
     zscale: float,
+    field: str = "speed",
 ) -> Path:
-    """One PNG of the speed with velocity arrows."""
+    """One PNG of ``field`` with velocity arrows."""
     shown = section(mesh, zscale)
-    speed, label = scalar(mesh, "speed")
-    shown.point_data["speed"] = speed
+    values, label = scalar(mesh, field)
+    shown.point_data[field] = values
     p = plotter(size)
-    p.add_mesh(shown, scalars="speed", cmap="viridis", scalar_bar_args=bar(label))
+    p.add_mesh(shown, scalars=field, cmap="viridis", scalar_bar_args=bar(label))
     glyphs = arrows(mesh, arrow_scale=arrow_scale, every=every, zscale=zscale)
     if glyphs is not None:
         glyphs.points[:, 2] += 1e-3 * shown.length  # above the section plane
@@ -76,16 +78,19 @@ def main(argv: Sequence[str] | None = None) -> list[Path]:
         help="length of the fastest arrow, in mean node spacings",
     )
     ap.add_argument("--zscale", type=float, default=1.0, help="vertical stretch of the section")
+    ap.add_argument("--field", choices=list(FIELDS), default="speed", help="colouring field")
     args = ap.parse_args(argv)
+    name = "velocity" if args.field == "speed" else f"velocity_{args.field}"
     return [
         render(
             step.load(),
             step.t,
-            args.out / f"velocity_{step.path.stem}.png",
+            args.out / f"{name}_{step.path.stem}.png",
             args.size,
             arrow_scale=args.arrow_scale,
             every=args.every,
             zscale=args.zscale,
+            field=args.field,
         )
         for step in select(read_series(args.pvd), args.steps)
     ]
