@@ -125,7 +125,9 @@ def test_does_a_node_that_would_crowd_a_plate_node_wait_above_it():
     moved = start.copy()
     moved[above, 1] = -1e-6  # would land on the lowest node's spot
     out = stepper._land(start, moved)
-    assert not stepper.on_plate[above] and out[above, 1] == pytest.approx(0.5 * start[above, 1])
+    limit = CROWD_SPACINGS * stepper.spacing
+    assert limit < start[above, 1]  # the node starts higher than the limit: it stops there
+    assert not stepper.on_plate[above] and out[above, 1] == limit
 
 
 def test_does_the_fem_baseline_carry_inertia_and_land_vertices_on_the_plate():

@@ -59,7 +59,7 @@ def _sizes(quick: bool) -> dict:
         "decay_step": 0.02,
         "decay_end": 1.0,
         "order_nodes": 120,
-        "order_steps": (0.2, 0.1, 0.05, 0.025),
+        "order_steps": (0.1, 0.05, 0.025, 0.0125),
         "order_end": 0.8,
         "fall": (1000, 10),
         "limit": (400, 3, (1.0, 1e-2, 1e-4, 1e-6)),

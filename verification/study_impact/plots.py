@@ -105,7 +105,12 @@ def _free_edges(triangles: np.ndarray, boundary: np.ndarray) -> np.ndarray:
 def plot_snapshots(report, plt, out_dir: Path, times) -> None:
     """Speed and pressure on the section at several times."""
     fig, axes = plt.subplots(
-        len(times), 2, figsize=(12, 1.7 * len(times)), layout="constrained", squeeze=False
+        len(times),
+        2,
+        figsize=(12, 1.7 * len(times)),
+        layout="constrained",
+        squeeze=False,
+        sharex=True,
     )
     for row, t in zip(axes, times, strict=True):
         f = read_fields(out_dir, t)
@@ -172,11 +177,10 @@ def plot_decay(report, plt, runs, orders) -> None:
     """Amplitude of the pipe mode against exp(−σt), and the Δt sweep's self-differences."""
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8), layout="constrained")
     for label, run in runs:
-        axes[0].semilogy(run.times * run.exact_rate, run.amplitude, label=label)
-    s = np.linspace(0.0, max(r.times[-1] * r.exact_rate for _, r in runs), 50)
-    axes[0].semilogy(s, np.exp(-s), "k:", label="exp(−σt)")
+        s = run.times[1:] * run.exact_rate
+        axes[0].semilogy(s, np.abs(run.amplitude[1:] * np.exp(s) - 1.0), label=label)
     axes[0].set_xlabel("σ t")
-    axes[0].set_ylabel("a(t) / a(0)")
+    axes[0].set_ylabel("|a(t) e^{σt} / a(0) − 1|")
     axes[0].legend(fontsize=8)
     for scheme, steps, diffs, _ in orders:
         axes[1].loglog(steps[:-1], diffs, "o-", label=scheme)
@@ -188,7 +192,8 @@ def plot_decay(report, plt, runs, orders) -> None:
     report.plot(
         fig,
         "impact_decay.png",
-        "The decaying axial mode of a pipe: amplitude against the exact decay (left) and the "
-        "time step sweep (right; successive differences remove the spatial error).",
+        "The decaying axial mode of a pipe: relative deviation of the amplitude from the exact "
+        "exp(−σt) (left; BDF2) and the time-step sweep (right; successive differences remove "
+        "the spatial error).",
     )
     plt.close(fig)
