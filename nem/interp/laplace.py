@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 from nem.geometry.alpha_shape import AlphaShape
-from nem.interp._natural_neighbours import cavities
-from nem.interp.shape_functions import ShapeFunctions, normalised
+from nem.interp._natural_neighbours import LAPLACE, shape_functions
+from nem.interp.shape_functions import ShapeFunctions
 
 
 def laplace(nodes, points, domain: AlphaShape | None = None, *, containing=None) -> ShapeFunctions:
@@ -21,7 +19,10 @@ def laplace(nodes, points, domain: AlphaShape | None = None, *, containing=None)
 
     Gradients differentiate the circumcentres: u moves along the bisector of pq, normal
     n = (x_q - x_p)⊥, with ∂u/∂x = n ⊗ (u - x) / (n · (x_p - x)); hence
-    ∇τ = (u - x) (n · t_I) / (n · (x_p - x)) - t_I / 2 and ∇d_I = (x - x_I) / d_I.
+    ∇τ = (u - x) (n · t_I) / (n · (x_p - x)) - t_I / 2 and ∇d_I = (x - x_I) / d_I. Per cavity
+    boundary edge p → q, τ_p / d_p and τ_q / d_q are half the cotangents of the triangle
+    (x, x_p, x_q) at q and at p. The quotient is formed as for Sibson. Compiled (numba), terms in
+    :mod:`nem.interp._weights`.
 
     Parameters
     ----------
@@ -53,24 +54,4 @@ def laplace(nodes, points, domain: AlphaShape | None = None, *, containing=None)
     Int. J. Numer. Meth. Engng 50 (2001) 1-27.
     doi:10.1002/1097-0207(20010110)50:1<1::AID-NME14>3.0.CO;2-P
     """
-    cav, n_nodes = cavities(nodes, points, domain, containing)
-    a_r, a_z, b_r, b_z, w_r, w_z = cav.a_r, cav.a_z, cav.b_r, cav.b_z, cav.w_r, cav.w_z
-    aa = a_r * a_r + a_z * a_z
-    bb = b_r * b_r + b_z * b_z
-    n_dot = a_z * b_r - a_r * b_z  # n · (x_p - x) = n · (x_q - x), n = (x_q - x_p)⊥
-    t_p = (a_r * (b_r - a_r) + a_z * (b_z - a_z)) / n_dot  # d_p (n · t_p) / (n · (x_p - x))
-    t_q = (b_r * (b_r - a_r) + b_z * (b_z - a_z)) / n_dot
-    cross_p = a_r * w_z - a_z * w_r  # d_p τ_p
-    cross_q = b_r * w_z - b_z * w_r
-    # weight τ / d at p (+) and q (-), gradient ∇τ / d + τ (x_I - x) / d³
-    weight = cav.at_vertices(cross_p / aa, -cross_q / bb)
-    grad_r = cav.at_vertices(
-        (w_r * t_p + 0.5 * a_z) / aa + cross_p * a_r / aa**2,
-        -((w_r * t_q + 0.5 * b_z) / bb + cross_q * b_r / bb**2),
-    )
-    grad_z = cav.at_vertices(
-        (w_z * t_p - 0.5 * a_r) / aa + cross_p * a_z / aa**2,
-        -((w_z * t_q - 0.5 * b_r) / bb + cross_q * b_z / bb**2),
-    )
-    shape = (len(np.asarray(points)), n_nodes)
-    return normalised(shape, *cav.triplets(weight, grad_r, grad_z))
+    return shape_functions(nodes, points, domain, containing, LAPLACE)
