@@ -264,7 +264,19 @@ def test_empty_point_set():
 def test_benchmark_script_runs(tmp_path):
     from verification.bench_interp import main
 
-    report = main([str(tmp_path / "b.json"), "--points", "2000", "--repeat", "1", "--sizes", "300"])
+    small = ["--points", "2000", "--repeat", "1", "--sizes", "300"]
+    small += ["--goal-nodes", "300", "--goal-points", "500", "--no-compile"]
+    report = main([str(tmp_path / "b.json"), *small])
     (result,) = report["results"]
     assert result["nodes"] == 289 and (tmp_path / "b.json").exists()
     assert all(v > 0 for v in result["points_per_s"].values())
+    goal = report["goal"]
+    assert goal["nodes"] == 300 and goal["located"]["points"] == 500
+    # the solver's points: several per triangle (segment points and piece centroids)
+    assert goal["containing"]["points"] > 3 * goal["triangles"]
+    rates = [
+        r["per_cpu_s"]
+        for row in ("located", "containing")
+        for r in goal[row]["points_per_s"].values()
+    ]
+    assert len(rates) == 8 and min(rates) > 0

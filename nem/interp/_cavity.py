@@ -20,7 +20,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from nem.interp._jit import helper
+from nem.interp._jit import helper, kernel
+
+# A triangle is in the cavity of x when |x - c_T|² - R_T² < -INCIRCLE_RTOL R_T². A triangle whose
+# circle passes through x (co-circular points, regular grids) contributes zero either way; the
+# margin makes the decision robust to round-off, and an excluded near-circle triangle moves the
+# coordinates by O(INCIRCLE_RTOL) only.
+INCIRCLE_RTOL = 1e-12
 
 
 @helper
@@ -44,9 +50,32 @@ def circumcentre(x_r, x_z, p_r, p_z, q_r, q_z, s_r, s_z):
     area2 = u_r * v_z - u_z * v_r  # (u, v) keeps the cyclic order: the signed area's sign
     uu = u_r * u_r + u_z * u_z
     vv = v_r * v_r + v_z * v_z
-    c_r = (uu * v_z - vv * u_z) / (2.0 * area2) + (o_r - x_r)
-    c_z = (vv * u_r - uu * v_r) / (2.0 * area2) + (o_z - x_z)
-    return c_r, c_z, area2
+    half = 0.5 / area2
+    return (
+        (uu * v_z - vv * u_z) * half + (o_r - x_r),
+        (vv * u_r - uu * v_r) * half + (o_z - x_z),
+        area2,
+    )
+
+
+@kernel
+def circumcircles(nodes, triangles, circles):
+    """Fill ``circles`` (m, 5) with c_T, (1 − INCIRCLE_RTOL) R_T², and c_T − x_0 (vertex 0).
+
+    c_T − x_0 comes from :func:`circumcentre` (short edges); c_T − x for a point x is then
+    (x_0 − x) + (c_T − x_0), accurate to the size of the cavity rather than of the coordinates.
+    """
+    for t in range(len(triangles)):
+        a, b, c = triangles[t, 0], triangles[t, 1], triangles[t, 2]
+        r0, z0 = nodes[a, 0], nodes[a, 1]
+        off_r, off_z, _ = circumcentre(
+            r0, z0, r0, z0, nodes[b, 0], nodes[b, 1], nodes[c, 0], nodes[c, 1]
+        )
+        circles[t, 0] = r0 + off_r
+        circles[t, 1] = z0 + off_z
+        circles[t, 2] = (1.0 - INCIRCLE_RTOL) * (off_r * off_r + off_z * off_z)
+        circles[t, 3] = off_r
+        circles[t, 4] = off_z
 
 
 @helper

@@ -42,9 +42,9 @@ def rows(family: int, mesh: tuple, points: np.ndarray, located: np.ndarray) -> t
     Parameters
     ----------
     family : ``SIBSON`` or ``LAPLACE``
-    mesh : (nodes (n, 2), triangles (m, 3), neighbours (m, 3), circles (m, 3)): the triangles
+    mesh : (nodes (n, 2), triangles (m, 3), neighbours (m, 3), circles (m, 5)): the triangles
         the cavities grow through (counter-clockwise; neighbour across the edge opposite vertex
-        k, or −1), and each one's circumcentre and in-circle threshold (c_r, c_z, inside2).
+        k, or −1), and their circles (:func:`~nem.interp._cavity.circumcircles`).
     points : (N, 2) float64
     located : (N,) int64, a triangle of ``mesh`` holding each point (to ``LOCATE_TOL``).
     """
@@ -62,10 +62,16 @@ def rows(family: int, mesh: tuple, points: np.ndarray, located: np.ndarray) -> t
             capacity *= 2
             work = _work(capacity)
         else:
-            used = indptr[first]
-            out = tuple(np.concatenate([a[:used], np.empty(len(a), a.dtype)]) for a in out)
+            out = tuple(_doubled(a, indptr[first]) for a in out)
     nnz = indptr[-1]
     return (indptr, *(a[:nnz] for a in out))
+
+
+def _doubled(a: np.ndarray, used: int) -> np.ndarray:
+    """A twice larger array holding ``a[:used]``."""
+    out = np.empty(2 * len(a), dtype=a.dtype)
+    out[:used] = a[:used]
+    return out
 
 
 def _output(size: int) -> tuple:
@@ -79,14 +85,11 @@ def _work(capacity: int) -> tuple:
         (
             np.empty(capacity, dtype=np.int64),  # cavity triangles
             np.empty((capacity, 3), dtype=np.int64),  # cavity position across each edge
-            np.empty((capacity, 2)),  # circumcentres - x
-            np.empty((capacity, 3, 2)),  # a point on each edge's old Voronoi edge line
         ),
         (
             np.empty(size, dtype=np.int64),  # nodes
             np.empty(size),  # raw weights
             np.empty((size, 2)),  # their gradients
-            np.empty((size, 2)),  # Sibson fan anchors
             np.empty(size),  # φ
             np.empty((size, 2)),  # ∇φ
         ),
@@ -102,7 +105,7 @@ def evaluate(family, mesh, points, located, first, scratch, row, indptr, indices
     ``indptr[i + 1]`` is set for every point done.
     """
     nodes, triangles, neighbours = mesh[0], mesh[1], mesh[2]
-    cols, weight, grad, anchor, phi, grad_phi = row
+    cols, weight, grad, phi, grad_phi = row
     nnz = indptr[first]
     for i in range(first, len(points)):
         x_r, x_z = points[i, 0], points[i, 1]
@@ -110,15 +113,17 @@ def evaluate(family, mesh, points, located, first, scratch, row, indptr, indices
         c0, c1, c2 = orientations(nodes, triangles, t, x_r, x_z)
         inv = 1.0 / (c0 + c1 + c2)
         l0, l1, l2 = c0 * inv, c1 * inv, c2 * inv
-        v_max = 0 if l0 >= max(l1, l2) else (1 if l1 >= l2 else 2)
-        v_min = 0 if l0 <= min(l1, l2) else (1 if l1 <= l2 else 2)
-        if max(l0, l1, l2) >= 1.0 - LOCATE_TOL:
-            k = p1_gradients(nodes, triangles, neighbours, t, v_max, True, cols, grad_phi)
-            for j in range(k):
-                phi[j] = 1.0 if cols[j] == triangles[t, v_max] else 0.0
-        elif min(l0, l1, l2) <= LOCATE_TOL and neighbours[t, v_min] < 0:
-            k = p1_gradients(nodes, triangles, neighbours, t, 0, False, cols, grad_phi)
-            phi[0], phi[1], phi[2] = l0, l1, l2
+        v_max = 0 if l0 >= l1 and l0 >= l2 else (1 if l1 >= l2 else 2)
+        v_min = 0 if l0 <= l1 and l0 <= l2 else (1 if l1 <= l2 else 2)
+        lam_max = l0 if v_max == 0 else (l1 if v_max == 1 else l2)
+        lam_min = l0 if v_min == 0 else (l1 if v_min == 1 else l2)
+        on_node = lam_max >= 1.0 - LOCATE_TOL
+        if on_node or (lam_min <= LOCATE_TOL and neighbours[t, v_min] < 0):
+            k = p1_gradients(nodes, triangles, neighbours, t, v_max, on_node, cols, grad_phi)
+            for j in range(k):  # on a node: its Kronecker δ; on a boundary edge: λ
+                phi[j] = (1.0 if cols[j] == triangles[t, v_max] else 0.0) if on_node else 0.0
+            if not on_node:
+                phi[0], phi[1], phi[2] = l0, l1, l2
         else:
             # a point on an interior edge is in the circle of the triangle across, however large
             forced = (
@@ -129,16 +134,14 @@ def evaluate(family, mesh, points, located, first, scratch, row, indptr, indices
             n = grow_cavity(x_r, x_z, t, forced, neighbours, mesh[3], scratch[0], scratch[1])
             k = -1
             if n >= 0:
-                k = natural_neighbour_row(
-                    family, x_r, x_z, n, mesh, scratch, cols, weight, grad, anchor
-                )
+                k = natural_neighbour_row(family, x_r, x_z, n, mesh, scratch, cols, weight, grad)
             if k >= 0:
                 quotient(k, weight, grad, phi, grad_phi)
         if k < 0:
             return i, SCRATCH_FULL
         if nnz + k > len(indices):
             return i, OUTPUT_FULL
-        sort_row(k, cols, phi, grad_phi)
+        k = sort_row(k, cols, phi, grad_phi)
         for j in range(k):
             indices[nnz + j] = cols[j]
             values[nnz + j] = phi[j]

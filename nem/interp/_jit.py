@@ -1,8 +1,9 @@
 """How the interpolation kernels are compiled: numba, on first use, cached on disk.
 
-``cache=True`` writes the machine code next to the sources (``__pycache__``, or
-``NUMBA_CACHE_DIR``); later processes load it instead of compiling. Kernels allocate nothing
-(callers pass every array): numpy's allocation routines cost more to compile than the kernels.
+``cache=True`` writes a kernel's machine code next to the sources (``__pycache__``, or
+``NUMBA_CACHE_DIR``); later processes load it instead of compiling. Helpers are inlined into the
+kernels that call them and cached with them. Kernels allocate nothing (callers pass every
+array): numpy's allocation routines cost more to compile than the kernels.
 """
 
 from numba import njit
@@ -10,5 +11,5 @@ from numba import njit
 #: entry points called from Python; they release the GIL so parts of a call can run in threads
 kernel = njit(cache=True, nogil=True)
 
-#: helpers called only from compiled code: no Python wrapper to build
-helper = njit(no_cpython_wrapper=True)
+#: helpers called only from compiled code: no Python wrapper, inlined into their callers
+helper = njit(no_cpython_wrapper=True, forceinline=True)

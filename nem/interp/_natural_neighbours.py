@@ -28,18 +28,13 @@ from scipy.spatial import Delaunay
 
 from nem.errors import InputError
 from nem.geometry.alpha_shape import AlphaShape
-from nem.geometry.delaunay import circumcircles, fmt_point, oriented, triangulate
+from nem.geometry.delaunay import fmt_point, oriented, triangulate
+from nem.interp._cavity import INCIRCLE_RTOL, circumcircles
 from nem.interp._evaluate import LAPLACE, SIBSON, rows
 from nem.interp._walk import LOCATE_TOL, serpentine_order, walk
 from nem.interp.shape_functions import ShapeFunctions
 
 __all__ = ["INCIRCLE_RTOL", "LAPLACE", "LOCATE_TOL", "SIBSON", "shape_functions"]
-
-# A triangle is in the cavity of x when |x - c_T|² - R_T² < -INCIRCLE_RTOL R_T². A triangle whose
-# circle passes through x (co-circular points, regular grids) contributes zero either way; the
-# margin makes the decision robust to round-off, and an excluded near-circle triangle moves the
-# coordinates by O(INCIRCLE_RTOL) only.
-INCIRCLE_RTOL = 1e-12
 
 # Fewer points than this per thread are not worth a thread (a part costs ~0.1 ms to start).
 POINTS_PER_THREAD = 2048
@@ -54,8 +49,7 @@ class _Mesh:
     nodes: np.ndarray  # (n, 2) float64
     triangles: np.ndarray  # (m, 3) int64, counter-clockwise
     neighbours: np.ndarray  # (m, 3) int64, across the edge opposite vertex k, -1 on the boundary
-    circles: np.ndarray  # (m, 3) c_T and (1 - INCIRCLE_RTOL) R_T²: x is in the cavity when
-    # |x - c_T|² is below it
+    circles: np.ndarray  # (m, 5) c_T, (1 - INCIRCLE_RTOL) R_T², c_T - x_0 (_cavity.circumcircles)
     delaunay: Delaunay  # of all nodes
     kept_index: np.ndarray | None  # Delaunay simplex -> index in `triangles`, None: identity
     domain_name: str
@@ -73,7 +67,7 @@ def shape_functions(
     """
     mesh = _mesh(nodes, domain)
     x = _points(points)
-    t0 = _locate(mesh, x, domain, containing)
+    t0, order = _locate(mesh, x, domain, containing)
     outside = np.flatnonzero(t0 < 0)
     if len(outside):
         i = int(outside[0])
@@ -81,9 +75,12 @@ def shape_functions(
             f"point {i} at (r, z) = {fmt_point(x[i])} is outside {mesh.domain_name} "
             f"({len(outside)} of {len(x)} points are outside)"
         )
-    t0 = _read_only(t0)
-    parts = _map(lambda s: rows(family, mesh.arrays(), x[s], t0[s]), _parts(len(x)))
-    indptr, indices, values, grad_r, grad_z = _stacked(parts)
+    # rows in the walk's order: neighbouring points share cavity triangles, cached
+    xs, ts = (x, t0) if order is None else (x[order], t0[order])
+    ts = _read_only(ts)
+    parts = _map(lambda s: rows(family, mesh.arrays(), xs[s], ts[s]), _parts(len(x)))
+    csr = _stacked(parts)
+    indptr, indices, values, grad_r, grad_z = csr if order is None else _unpermuted(csr, order)
     shape = (len(x), len(mesh.nodes))
     return ShapeFunctions(
         *(
@@ -131,26 +128,30 @@ def _mesh(nodes, domain: AlphaShape | None) -> _Mesh:
             )
         tri, triangles, neighbours = domain.delaunay, domain.triangles, domain.neighbours
         kept_index, name = domain.kept_index, f"the α-shape (alpha={domain.alpha})"
-    centres, radius2 = circumcircles(x, triangles)
+    x, triangles = _read_only(x, float), _read_only(triangles, np.int32)
+    circles = np.empty((len(triangles), 5))
+    circumcircles(x, triangles, circles)
     return _Mesh(
-        _read_only(x, float),
-        _read_only(triangles, np.int64),
-        _read_only(neighbours, np.int64),
-        _read_only(np.column_stack([centres, (1.0 - INCIRCLE_RTOL) * radius2])),
+        x,
+        triangles,
+        _read_only(neighbours, np.int32),
+        _read_only(circles),
         tri,
         kept_index,
         name,
     )
 
 
-def _locate(mesh: _Mesh, x: np.ndarray, domain: AlphaShape | None, containing) -> np.ndarray:
-    """Triangle of `mesh` holding each point (to LOCATE_TOL), -1 for a point outside.
+def _locate(mesh: _Mesh, x: np.ndarray, domain: AlphaShape | None, containing) -> tuple:
+    """Triangle of `mesh` holding each point (to LOCATE_TOL), -1 for a point outside, and the
+    order the points were visited in (None: as given).
 
     Walk from the previous point's triangle in a serpentine sweep, or from ``containing`` (a
     point found outside its given triangle walks on from there). A walk that would leave the mesh
     (a point outside, or a non-convex α-shape in the way) is tried again from a triangle near the
     point; qhull locates the points neither walk reaches.
     """
+    order = None
     if containing is None:
         order = serpentine_order(x)
         start = np.full(len(x), -1, dtype=np.int64)
@@ -170,15 +171,14 @@ def _locate(mesh: _Mesh, x: np.ndarray, domain: AlphaShape | None, containing) -
                 f"containing[{i}] = {int(start[i])} is not a kept triangle (0 <= index < {m})"
             )
         start = start.astype(np.int64)
-        order = np.arange(len(x))
-    found = _walked(mesh, x, order, start)
+    found = _walked(mesh, x, np.arange(len(x)) if order is None else order, start)
     stuck = np.flatnonzero(found < 0)
     if len(stuck):
         found[stuck] = _walked(mesh, x[stuck], np.arange(len(stuck)), _nearby(mesh, x[stuck]))
         stuck = stuck[found[stuck] < 0]
     if len(stuck):
         found[stuck] = _locate_qhull(mesh, x[stuck])
-    return found
+    return found, order
 
 
 def _walked(mesh: _Mesh, x: np.ndarray, order: np.ndarray, start: np.ndarray) -> np.ndarray:
@@ -274,6 +274,18 @@ def _map(fn, parts: list[slice]) -> list:
     if _pool is None:  # get_num_threads() never exceeds NUMBA_NUM_THREADS
         _pool = ThreadPoolExecutor(max_workers=numba.config.NUMBA_NUM_THREADS)
     return list(_pool.map(fn, parts))
+
+
+def _unpermuted(csr: tuple, order: np.ndarray) -> tuple:
+    """CSR arrays whose row k is row ``order[k]``, put back in the order of the points."""
+    indptr, *data = csr
+    inverse = np.empty_like(order)
+    inverse[order] = np.arange(len(order))
+    counts = np.diff(indptr)[inverse]
+    out_ptr = np.zeros(len(order) + 1, dtype=indptr.dtype)
+    np.cumsum(counts, out=out_ptr[1:])
+    source = np.repeat(indptr[inverse] - out_ptr[:-1], counts) + np.arange(out_ptr[-1])
+    return (out_ptr, *(d[source] for d in data))
 
 
 def _stacked(parts: list[tuple]) -> tuple:

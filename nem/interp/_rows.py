@@ -26,9 +26,9 @@ from nem.interp._cavity import circumcentre, position
 from nem.interp._exact import two_prod, two_sum
 from nem.interp._jit import helper
 from nem.interp._weights import (
+    fan_area,
     half_cotangents,
     laplace_edge,
-    sibson_area,
     sibson_edge_gradient,
 )
 
@@ -53,7 +53,7 @@ def p1_gradients(nodes, triangles, neighbours, t0, v0, around_node, cols, grad) 
         if t < 0 or t == t0:
             closed = t == t0
             break
-        v = position(triangles[t], 3, node)
+        v = 0 if triangles[t, 0] == node else (1 if triangles[t, 1] == node else 2)
         k, a = _add_p1_gradients(nodes, triangles, t, cols, grad, k)
         if k < 0:
             return -1
@@ -63,7 +63,7 @@ def p1_gradients(nodes, triangles, neighbours, t0, v0, around_node, cols, grad) 
         t = neighbours[t, (v + 1) % 3]  # across the edge (previous vertex, node)
         if t < 0:
             break
-        v = position(triangles[t], 3, node)
+        v = 0 if triangles[t, 0] == node else (1 if triangles[t, 1] == node else 2)
         k, a = _add_p1_gradients(nodes, triangles, t, cols, grad, k)
         if k < 0:
             return -1
@@ -101,89 +101,96 @@ def _add_p1_gradients(nodes, triangles, t, cols, grad, k):
 
 
 @helper
-def natural_neighbour_row(family, x_r, x_z, n, mesh, scratch, cols, weight, grad, anchor) -> int:
+def natural_neighbour_row(family, x_r, x_z, n, mesh, scratch, cols, weight, grad) -> int:
     """Raw weights w_I and ∇w_I of the natural neighbours of x, from its cavity of n triangles.
 
-    ``mesh`` = (nodes, triangles, neighbours, ...); ``scratch`` = (cavity, across, centre,
-    vertex) holds the cavity (:func:`~nem.interp._cavity.grow_cavity`). Writes ``cols``,
-    ``weight``, ``grad`` and ``anchor`` (a point on the bisector of x and x_I, for the Sibson
-    areas); returns the number of neighbours, −1 if they do not fit.
+    The cavity's boundary is walked counter-clockwise around x, edge p → q after edge, so each
+    neighbour is met once, as the q of one edge and the p of the next; between the two, turning
+    around q through the cavity triangles gives the circumcentres that bound q's Sibson area.
+    An α-shape can pinch a cavity or wrap it round a hole: then the boundary has several loops,
+    walked one after the other, and a node met twice has two entries (summed after sorting).
+
+    ``mesh`` = (nodes, triangles, neighbours, circles); ``scratch`` = (cavity, across) as left
+    by :func:`~nem.interp._cavity.grow_cavity` (the walked boundary edges are marked −2 in
+    ``across``). Writes ``cols``, ``weight``, ``grad``; returns the number of entries, −1 if
+    they do not fit.
     """
-    nodes, triangles = mesh[0], mesh[1]
-    cavity, across, centre, vertex = scratch
+    nodes, triangles, circles = mesh[0], mesh[1], mesh[3]
+    cavity, across = scratch[0], scratch[1]
     k = np.int64(0)  # typed: a literal 0 would compile the helpers twice
-    # every cavity vertex is on the cavity's boundary, once as p and once as q of its edges p → q
-    for i in range(n):
-        t = cavity[i]
-        for e in range(3):
-            if across[i, e] >= 0:
+    for i0 in range(n):
+        for e0 in range(3):
+            if across[i0, e0] != -1:  # an inner edge, or a boundary edge already walked (-2)
                 continue
-            if k + 2 > len(cols):
-                return -1
-            p, q = triangles[t, (e + 1) % 3], triangles[t, (e + 2) % 3]
-            pr, pz, qr, qz = nodes[p, 0], nodes[p, 1], nodes[q, 0], nodes[q, 1]
-            u_r, u_z, area2 = circumcentre(x_r, x_z, x_r, x_z, pr, pz, qr, qz)
-            vertex[i, e, 0] = u_r
-            vertex[i, e, 1] = u_z
-            a_r, a_z, b_r, b_z = pr - x_r, pz - x_z, qr - x_r, qz - x_z
-            kappa_p, kappa_q = half_cotangents(a_r, a_z, b_r, b_z, qr - pr, qz - pz, area2)
-            jp = position(cols, k, p)
-            if jp < 0:  # a new neighbour: zero sums, u (on the bisector of x and x_p) as anchor
-                jp, k = k, k + 1
-                cols[jp], weight[jp], grad[jp, 0], grad[jp, 1] = p, 0.0, 0.0, 0.0
-                anchor[jp, 0], anchor[jp, 1] = u_r, u_z
-            jq = position(cols, k, q)
-            if jq < 0:
-                jq, k = k, k + 1
-                cols[jq], weight[jq], grad[jq, 0], grad[jq, 1] = q, 0.0, 0.0, 0.0
-                anchor[jq, 0], anchor[jq, 1] = u_r, u_z
-            if family == LAPLACE:
-                wp, gpr, gpz, wq, gqr, gqz = laplace_edge(
-                    a_r, a_z, b_r, b_z, u_r, u_z, kappa_p, kappa_q
-                )
-                weight[jp] += wp
-                weight[jq] += wq
-            else:
-                gpr, gpz, gqr, gqz = sibson_edge_gradient(
-                    a_r, a_z, b_r, b_z, u_r, u_z, kappa_p, kappa_q
-                )
-            grad[jp, 0] += gpr
-            grad[jp, 1] += gpz
-            grad[jq, 0] += gqr
-            grad[jq, 1] += gqz
-    if family == SIBSON:
-        _sibson_areas(x_r, x_z, nodes, triangles, n, scratch, cols, k, weight, anchor)
-    return k
-
-
-@helper
-def _sibson_areas(x_r, x_z, nodes, triangles, n, scratch, cols, k, weight, anchor):
-    """Add each cavity triangle's shares A_I^T to the Sibson weights (see ``sibson_area``)."""
-    cavity, across, centre, vertex = scratch
-    for i in range(n):
-        a, b, c = triangles[cavity[i], 0], triangles[cavity[i], 1], triangles[cavity[i], 2]
-        centre[i, 0], centre[i, 1], _ = circumcentre(
-            x_r, x_z, nodes[a, 0], nodes[a, 1], nodes[b, 0], nodes[b, 1], nodes[c, 0], nodes[c, 1]
-        )
-    for i in range(n):
-        for e in range(3):
-            j = across[i, e]
-            if j >= 0:  # the midpoint of the old Voronoi edge between the two triangles
-                vertex[i, e, 0] = 0.5 * (centre[i, 0] + centre[j, 0])
-                vertex[i, e, 1] = 0.5 * (centre[i, 1] + centre[j, 1])
-        for v in range(3):
-            s = position(cols, k, triangles[cavity[i], v])
-            nxt, prv = (v + 1) % 3, (v + 2) % 3
-            weight[s] += sibson_area(
-                centre[i, 0],
-                centre[i, 1],
-                anchor[s, 0],
-                anchor[s, 1],
-                vertex[i, nxt, 0],
-                vertex[i, nxt, 1],
-                vertex[i, prv, 0],
-                vertex[i, prv, 1],
+            # a loop of the boundary from edge (i0, e0); slot k holds p, slot k + 1 holds q
+            first = k
+            t = cavity[i0]
+            p = triangles[t, (e0 + 1) % 3]
+            q = triangles[t, (e0 + 2) % 3]
+            cols[k], weight[k], grad[k, 0], grad[k, 1] = p, 0.0, 0.0, 0.0
+            u_r, u_z, area2 = circumcentre(
+                x_r, x_z, x_r, x_z, nodes[p, 0], nodes[p, 1], nodes[q, 0], nodes[q, 1]
             )
+            i, e = i0, e0
+            for _ in range(3 * n):
+                if k + 2 > len(cols):
+                    return -1
+                across[i, e] = -2
+                t = cavity[i]
+                p, q = triangles[t, (e + 1) % 3], triangles[t, (e + 2) % 3]
+                a_r, a_z = nodes[p, 0] - x_r, nodes[p, 1] - x_z
+                b_r, b_z = nodes[q, 0] - x_r, nodes[q, 1] - x_z
+                e_r, e_z = nodes[q, 0] - nodes[p, 0], nodes[q, 1] - nodes[p, 1]
+                kappa_p, kappa_q = half_cotangents(a_r, a_z, b_r, b_z, e_r, e_z, area2)
+                cols[k + 1], weight[k + 1], grad[k + 1, 0], grad[k + 1, 1] = q, 0.0, 0.0, 0.0
+                if family == LAPLACE:
+                    wp, gpr, gpz, wq, gqr, gqz = laplace_edge(
+                        a_r, a_z, b_r, b_z, u_r, u_z, kappa_p, kappa_q
+                    )
+                    weight[k] += wp
+                    weight[k + 1] += wq
+                else:
+                    gpr, gpz, gqr, gqz = sibson_edge_gradient(
+                        a_r, a_z, b_r, b_z, u_r, u_z, kappa_p, kappa_q
+                    )
+                grad[k, 0] += gpr
+                grad[k, 1] += gpz
+                grad[k + 1, 0] += gqr
+                grad[k + 1, 1] += gqz
+                # turn around q through the cavity triangles to the boundary edge leaving q
+                # (in a triangle with q at vertex v: the edge q -> v + 1, opposite v + 2), and
+                # fan q's Sibson area from u over their circumcentres c_T - x
+                area = prev_r = prev_z = 0.0
+                e = (e + 1) % 3
+                for turn in range(n):
+                    if family == SIBSON:
+                        ct = cavity[i]
+                        c_r = nodes[triangles[ct, 0], 0] - x_r + circles[ct, 3]
+                        c_z = nodes[triangles[ct, 0], 1] - x_z + circles[ct, 4]
+                        if turn > 0:
+                            area += fan_area(u_r, u_z, prev_r, prev_z, c_r, c_z)
+                        prev_r, prev_z = c_r, c_z
+                    j = across[i, e]
+                    if j < 0:
+                        break
+                    i = j
+                    t = cavity[i]
+                    v = 0 if triangles[t, 0] == q else (1 if triangles[t, 1] == q else 2)
+                    e = (v + 2) % 3
+                r = triangles[cavity[i], (e + 2) % 3]
+                un_r, un_z, un_area2 = circumcentre(
+                    x_r, x_z, x_r, x_z, nodes[q, 0], nodes[q, 1], nodes[r, 0], nodes[r, 1]
+                )
+                if family == SIBSON:
+                    weight[k + 1] += area + fan_area(u_r, u_z, prev_r, prev_z, un_r, un_z)
+                k += 1
+                u_r, u_z, area2 = un_r, un_z, un_area2
+                if i == i0 and e == e0:  # back at the first edge: slot k is the loop's first p
+                    weight[first] += weight[k]
+                    grad[first, 0] += grad[k, 0]
+                    grad[first, 1] += grad[k, 1]
+                    break
+    return k
 
 
 @helper
@@ -223,8 +230,12 @@ def _numerator(g, w, w_hi, w_lo, g_hi, g_lo):
 
 
 @helper
-def sort_row(k, cols, phi, grad_phi):
-    """Sort the k entries of a row by node (insertion sort: rows hold a handful of entries)."""
+def sort_row(k, cols, phi, grad_phi) -> int:
+    """Sort the k entries of a row by node and sum those of the same node; returns their number.
+
+    Insertion sort: rows hold a handful of entries. A node has two entries only when the
+    boundary of its cavity passes it twice (a pinched α-shape).
+    """
     for i in range(1, k):
         c, p, gr, gz = cols[i], phi[i], grad_phi[i, 0], grad_phi[i, 1]
         j = i - 1
@@ -238,3 +249,14 @@ def sort_row(k, cols, phi, grad_phi):
         phi[j + 1] = p
         grad_phi[j + 1, 0] = gr
         grad_phi[j + 1, 1] = gz
+    m = np.int64(min(k, 1))
+    for i in range(1, k):
+        if cols[i] == cols[m - 1]:
+            phi[m - 1] += phi[i]
+            grad_phi[m - 1, 0] += grad_phi[i, 0]
+            grad_phi[m - 1, 1] += grad_phi[i, 1]
+        else:
+            cols[m], phi[m] = cols[i], phi[i]
+            grad_phi[m, 0], grad_phi[m, 1] = grad_phi[i, 0], grad_phi[i, 1]
+            m += 1
+    return m

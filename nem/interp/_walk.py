@@ -54,11 +54,12 @@ def walk(nodes, triangles, neighbours, points, order, start, found):
         found[p] = -1
         for _ in range(max_steps):
             c0, c1, c2 = orientations(nodes, triangles, t, points[p, 0], points[p, 1])
-            if min(c0, c1, c2) >= -LOCATE_TOL * (c0 + c1 + c2):
+            k = 0 if c0 <= c1 and c0 <= c2 else (1 if c1 <= c2 else 2)
+            if (c0 if k == 0 else (c1 if k == 1 else c2)) >= -LOCATE_TOL * (c0 + c1 + c2):
                 found[p] = t
                 here = t
                 break
-            t = neighbours[t, 0 if c0 <= min(c1, c2) else (1 if c1 <= c2 else 2)]
+            t = neighbours[t, k]
             if t < 0:
                 break
 
@@ -69,11 +70,33 @@ def serpentine_order(points: np.ndarray) -> np.ndarray:
     About four points per cell, so consecutive points are close and the walk stays short.
     """
     n = len(points)
-    if n < 2:
-        return np.arange(n)
-    lo = points.min(axis=0)
-    span = np.maximum(points.max(axis=0) - lo, np.finfo(float).tiny)
     cells = max(1, int(np.sqrt(n / 4.0)))
-    i, j = np.minimum((cells * (points - lo) / span).astype(np.int64), cells - 1).T
-    j = np.where(i % 2 == 0, j, cells - 1 - j)
-    return np.argsort(i * cells + j, kind="stable")
+    order = np.empty(n, dtype=np.int64)
+    _serpentine(
+        points, cells, np.empty(n, dtype=np.int64), np.zeros(cells * cells + 1, np.int64), order
+    )
+    return order
+
+
+@kernel
+def _serpentine(points, cells, key, count, order):
+    """Counting sort of the points by their cell in the serpentine sweep (stable in a cell)."""
+    n = len(points)
+    if n == 0:
+        return
+    lo_r, hi_r, lo_z, hi_z = points[0, 0], points[0, 0], points[0, 1], points[0, 1]
+    for p in range(n):
+        lo_r, hi_r = min(lo_r, points[p, 0]), max(hi_r, points[p, 0])
+        lo_z, hi_z = min(lo_z, points[p, 1]), max(hi_z, points[p, 1])
+    scale_r = cells / max(hi_r - lo_r, 1e-300)  # a floor against a zero-width cloud
+    scale_z = cells / max(hi_z - lo_z, 1e-300)
+    for p in range(n):
+        i = min(int((points[p, 0] - lo_r) * scale_r), cells - 1)
+        j = min(int((points[p, 1] - lo_z) * scale_z), cells - 1)
+        key[p] = i * cells + (j if i % 2 == 0 else cells - 1 - j)
+        count[key[p] + 1] += 1
+    for c in range(cells * cells):
+        count[c + 1] += count[c]
+    for p in range(n):
+        order[count[key[p]]] = p
+        count[key[p]] += 1

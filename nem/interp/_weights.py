@@ -29,7 +29,8 @@ from nem.interp._jit import helper
 @helper
 def half_cotangents(a_r, a_z, b_r, b_z, e_r, e_z, area2):
     """κ_p = (b · e) / (2 D) and κ_q = −(a · e) / (2 D) of the boundary edge p → q."""
-    return (b_r * e_r + b_z * e_z) / (2.0 * area2), -(a_r * e_r + a_z * e_z) / (2.0 * area2)
+    half = 0.5 / area2
+    return (b_r * e_r + b_z * e_z) * half, -(a_r * e_r + a_z * e_z) * half
 
 
 @helper
@@ -44,15 +45,15 @@ def laplace_edge(a_r, a_z, b_r, b_z, u_r, u_z, kappa_p, kappa_q):
 
     Returns (w_p, ∂w_p/∂r, ∂w_p/∂z, w_q, ∂w_q/∂r, ∂w_q/∂z).
     """
-    aa = a_r * a_r + a_z * a_z
-    bb = b_r * b_r + b_z * b_z
+    inv_aa = 1.0 / (a_r * a_r + a_z * a_z)
+    inv_bb = 1.0 / (b_r * b_r + b_z * b_z)
     return (
         kappa_p,
-        (2.0 * kappa_q * u_r + 0.5 * a_z + kappa_p * a_r) / aa,
-        (2.0 * kappa_q * u_z - 0.5 * a_r + kappa_p * a_z) / aa,
+        (2.0 * kappa_q * u_r + 0.5 * a_z + kappa_p * a_r) * inv_aa,
+        (2.0 * kappa_q * u_z - 0.5 * a_r + kappa_p * a_z) * inv_aa,
         kappa_q,
-        (2.0 * kappa_p * u_r - 0.5 * b_z + kappa_q * b_r) / bb,
-        (2.0 * kappa_p * u_z + 0.5 * b_r + kappa_q * b_z) / bb,
+        (2.0 * kappa_p * u_r - 0.5 * b_z + kappa_q * b_r) * inv_bb,
+        (2.0 * kappa_p * u_z + 0.5 * b_r + kappa_q * b_z) * inv_bb,
     )
 
 
@@ -75,18 +76,13 @@ def sibson_edge_gradient(a_r, a_z, b_r, b_z, u_r, u_z, kappa_p, kappa_q):
 
 
 @helper
-def sibson_area(c_r, c_z, o_r, o_z, next_r, next_z, prev_r, prev_z):
-    """Sibson: a cavity triangle's share of the area A_I its vertex I loses to x.
+def fan_area(o_r, o_z, a_r, a_z, b_r, b_z):
+    """Sibson: ½ (b − o) × (a − o), the fan triangle (o, b, a) of the area A_I node I loses to x.
 
-    The area x takes from I is the convex polygon bounded by the new Voronoi edge of I and by the
-    old Voronoi edges of I between the circumcentres c_T of the cavity triangles around I. Fanned
-    from a point o on the new edge's line (the bisector of x and x_I), triangle T = (I, J, K)
-    contributes
-
-        A_I^T = ½ (c_T − o) × (P_IK − P_IJ),
-
-    P_IJ a point on the line of the old Voronoi edge of I and J: the new Voronoi vertex when IJ
-    bounds the cavity, else the midpoint of the old edge (c_T + c_T') / 2 (any point of the line
-    gives the same sum; these keep every term the size of the polygon, no cancellation).
+    That area is the convex polygon u, c_1, ..., c_m, u' (clockwise): the new Voronoi vertices u,
+    u' at the ends of I's new edge and, between them, the circumcentres c_T of the cavity
+    triangles around I (old Voronoi vertices of I), in the order the triangles turn around I.
+    Fanned from its vertex o = u, every triangle is inside the polygon: no cancellation, each
+    term the size of the area it adds, so small areas keep their relative accuracy.
     """
-    return 0.5 * ((c_r - o_r) * (next_z - prev_z) - (c_z - o_z) * (next_r - prev_r))
+    return 0.5 * ((b_r - o_r) * (a_z - o_z) - (b_z - o_z) * (a_r - o_r))
