@@ -9,6 +9,10 @@
 - On a domain boundary edge: the natural-neighbour limit, linear along the edge and zero for all
   other nodes; gradient = that of the linear element on the edge (exact tangential derivative).
 - Everywhere else: exact Sibson / Laplace values and closed-form gradients.
+
+The work is done by numba kernels, compiled on first use and cached on disk
+(``python -m nem.interp`` compiles them ahead of a first run); ``numba.set_num_threads`` sets how
+many threads a call splits its points over.
 """
 
 from nem.interp.laplace import laplace

@@ -77,7 +77,7 @@ def shape_functions(
         )
     # rows in the walk's order: neighbouring points share cavity triangles, cached
     xs, ts = (x, t0) if order is None else (x[order], t0[order])
-    ts = _read_only(ts)
+    xs, ts = _read_only(xs), _read_only(ts)
     parts = _map(lambda s: rows(family, mesh.arrays(), xs[s], ts[s]), _parts(len(x)))
     csr = _stacked(parts)
     indptr, indices, values, grad_r, grad_z = csr if order is None else _unpermuted(csr, order)
@@ -184,7 +184,7 @@ def _locate(mesh: _Mesh, x: np.ndarray, domain: AlphaShape | None, containing) -
 def _walked(mesh: _Mesh, x: np.ndarray, order: np.ndarray, start: np.ndarray) -> np.ndarray:
     """Triangle holding each point by walking (:func:`~nem.interp._walk.walk`), -1 if stuck."""
     found = np.empty(len(x), dtype=np.int64)
-    order, start = _read_only(order, np.int64), _read_only(start, np.int64)
+    x, order, start = _read_only(x), _read_only(order, np.int64), _read_only(start, np.int64)
     _map(
         lambda s: walk(mesh.nodes, mesh.triangles, mesh.neighbours, x, order[s], start, found),
         _parts(len(x)),

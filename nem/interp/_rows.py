@@ -41,63 +41,48 @@ def p1_gradients(nodes, triangles, neighbours, t0, v0, around_node, cols, grad) 
 
     ``around_node`` False: ∇λ_J^T0 of the three vertices. True: Σ_T A_T ∇λ_J^T / Σ_T A_T over
     the triangles T around node ``triangles[t0, v0]``, found by turning through neighbours from
-    t0 one way and (if the node is on the boundary) the other. Entries go to ``cols`` and
-    ``grad``; returns their number (−1 if they do not fit).
+    t0 one way and, if the node is on the boundary, the other. A_T ∇λ_J^T = (x_{J+2} − x_{J+1})⊥
+    / 2 needs no division. Entries go to ``cols`` and ``grad``; returns their number (−1 if they
+    do not fit).
     """
     node = triangles[t0, v0]
-    k, area = _add_p1_gradients(nodes, triangles, t0, cols, grad, np.int64(0))
-    t, v = t0, v0
-    closed = not around_node
-    for _ in range(len(triangles) if around_node else 0):
-        t = neighbours[t, (v + 2) % 3]  # across the edge (node, next vertex)
-        if t < 0 or t == t0:
-            closed = t == t0
+    k = np.int64(0)  # typed: a literal 0 would compile the helpers twice
+    area = 0.0
+    t, v, turn = t0, v0, 2  # turn 2: across the edge (node, next vertex); 1: (previous, node)
+    for _ in range(2 * len(triangles)):
+        a, b, c = triangles[t, 0], triangles[t, 1], triangles[t, 2]
+        area += 0.5 * (
+            (nodes[b, 0] - nodes[a, 0]) * (nodes[c, 1] - nodes[a, 1])
+            - (nodes[b, 1] - nodes[a, 1]) * (nodes[c, 0] - nodes[a, 0])
+        )
+        for w in range(3):
+            j = position(cols, k, triangles[t, w])
+            if j < 0:
+                if k == len(cols):
+                    return -1
+                j, k = k, k + 1
+                cols[j], grad[j, 0], grad[j, 1] = triangles[t, w], 0.0, 0.0
+            nxt, prv = triangles[t, (w + 1) % 3], triangles[t, (w + 2) % 3]
+            grad[j, 0] += 0.5 * (nodes[nxt, 1] - nodes[prv, 1])
+            grad[j, 1] += 0.5 * (nodes[prv, 0] - nodes[nxt, 0])
+        if not around_node:
             break
-        v = 0 if triangles[t, 0] == node else (1 if triangles[t, 1] == node else 2)
-        k, a = _add_p1_gradients(nodes, triangles, t, cols, grad, k)
-        if k < 0:
-            return -1
-        area += a
-    t, v = t0, v0
-    for _ in range(0 if closed else len(triangles)):
-        t = neighbours[t, (v + 1) % 3]  # across the edge (previous vertex, node)
-        if t < 0:
+        s = neighbours[t, (v + turn) % 3]
+        if s == t0:  # all the way round
             break
+        if s < 0:  # the boundary: turn the other way from t0, once
+            if turn == 1:
+                break
+            turn = 1
+            s = neighbours[t0, (v0 + 1) % 3]
+            if s < 0:
+                break
+        t = s
         v = 0 if triangles[t, 0] == node else (1 if triangles[t, 1] == node else 2)
-        k, a = _add_p1_gradients(nodes, triangles, t, cols, grad, k)
-        if k < 0:
-            return -1
-        area += a
     for j in range(k):
         grad[j, 0] /= area
         grad[j, 1] /= area
     return k
-
-
-@helper
-def _add_p1_gradients(nodes, triangles, t, cols, grad, k):
-    """Add A_T ∇λ_J^T = (x_{J+2} − x_{J+1})⊥ / 2 of triangle t to its vertices' entries.
-
-    Returns the new number of entries (−1 if full) and A_T.
-    """
-    for v in range(3):
-        j = position(cols, k, triangles[t, v])
-        if j < 0:
-            if k == len(cols):
-                return -1, 0.0
-            j = k
-            cols[j] = triangles[t, v]
-            grad[j, 0] = grad[j, 1] = 0.0
-            k += 1
-        nxt, prv = triangles[t, (v + 1) % 3], triangles[t, (v + 2) % 3]
-        grad[j, 0] += 0.5 * (nodes[nxt, 1] - nodes[prv, 1])
-        grad[j, 1] += 0.5 * (nodes[prv, 0] - nodes[nxt, 0])
-    a, b, c = triangles[t, 0], triangles[t, 1], triangles[t, 2]
-    area = 0.5 * (
-        (nodes[b, 0] - nodes[a, 0]) * (nodes[c, 1] - nodes[a, 1])
-        - (nodes[b, 1] - nodes[a, 1]) * (nodes[c, 0] - nodes[a, 0])
-    )
-    return k, area
 
 
 @helper
@@ -236,27 +221,20 @@ def sort_row(k, cols, phi, grad_phi) -> int:
     Insertion sort: rows hold a handful of entries. A node has two entries only when the
     boundary of its cavity passes it twice (a pinched α-shape).
     """
-    for i in range(1, k):
+    m = np.int64(0)  # typed: a literal 0 would compile the helpers twice
+    for i in range(k):
         c, p, gr, gz = cols[i], phi[i], grad_phi[i, 0], grad_phi[i, 1]
-        j = i - 1
-        while j >= 0 and cols[j] > c:
-            cols[j + 1] = cols[j]
-            phi[j + 1] = phi[j]
-            grad_phi[j + 1, 0] = grad_phi[j, 0]
-            grad_phi[j + 1, 1] = grad_phi[j, 1]
+        j = m
+        while j > 0 and cols[j - 1] > c:
             j -= 1
-        cols[j + 1] = c
-        phi[j + 1] = p
-        grad_phi[j + 1, 0] = gr
-        grad_phi[j + 1, 1] = gz
-    m = np.int64(min(k, 1))
-    for i in range(1, k):
-        if cols[i] == cols[m - 1]:
-            phi[m - 1] += phi[i]
-            grad_phi[m - 1, 0] += grad_phi[i, 0]
-            grad_phi[m - 1, 1] += grad_phi[i, 1]
-        else:
-            cols[m], phi[m] = cols[i], phi[i]
-            grad_phi[m, 0], grad_phi[m, 1] = grad_phi[i, 0], grad_phi[i, 1]
-            m += 1
+        if j > 0 and cols[j - 1] == c:
+            phi[j - 1] += p
+            grad_phi[j - 1, 0] += gr
+            grad_phi[j - 1, 1] += gz
+            continue
+        for s in range(m, j, -1):
+            cols[s], phi[s] = cols[s - 1], phi[s - 1]
+            grad_phi[s, 0], grad_phi[s, 1] = grad_phi[s - 1, 0], grad_phi[s - 1, 1]
+        cols[j], phi[j], grad_phi[j, 0], grad_phi[j, 1] = c, p, gr, gz
+        m += 1
     return m
