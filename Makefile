@@ -17,6 +17,7 @@ $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --upgrade pip
 	$(PY) -m pip install -e '.[dev]'
+	$(PY) -m nem.interp  # compile the numba kernels now, not in the first run
 	touch $(STAMP)
 
 test: $(STAMP)
