@@ -5,8 +5,10 @@
 
 Boundary conditions: named Dirichlet boundaries (no slip or a given velocity), only u_r = 0 on
 the axis, a given traction on named boundaries, traction free elsewhere. The saddle-point system
-is factorised with SuperLU (COLAMD ordering). A singular system (plain P1–P0: spurious pressure
-modes) is reported in ``StokesSolution.status`` and ``diagnostics``, not hidden.
+is solved by ``nem.linalg``, the layer the NEM solver uses too (SuperLU, or GMRES with a block
+preconditioner from ``AUTO_KRYLOV_UNKNOWNS`` unknowns on). A singular system (plain P1–P0:
+spurious pressure modes; it always takes the direct path) is reported in
+``StokesSolution.status`` and ``diagnostics``, not hidden.
 """
 
 from __future__ import annotations
@@ -24,7 +26,6 @@ from skfem import (
     CellBasis,
     ElementTriP1,
     FacetBasis,
-    Functional,
     InteriorFacetBasis,
     MeshTri,
     asm,
@@ -33,7 +34,8 @@ from skfem import (
 from fem_baseline import forms
 from fem_baseline.pairs import Pair, get_pair
 from fem_baseline.quality import signed_areas
-from nem.exact import ExactSolution
+from nem.linalg import LinearSolver, SaddlePoint, SingularSystem, krylov_tolerance
+from nem.physics import constitutive
 
 __all__ = ["StokesSolution", "solve_stokes", "pressure_nullity"]
 
@@ -43,8 +45,9 @@ TractionBC = Callable[[NDArray, NDArray, NDArray], tuple[NDArray, NDArray]]
 # Relative residual above which a solve is flagged: a regular system solved by SuperLU in double
 # precision leaves ~1e-12; a singular one that SuperLU still gets through leaves far more.
 _RESIDUAL_TOL = 1e-8
-# Error integrals use a quadrature well above the element degree (the flat film is cubic × r).
-_ERROR_INTORDER = 8
+# Polynomial degree k each pair's velocity reproduces (the bubble of MINI adds none): the velocity
+# L² error is O(h^(k+1)), the scale the Krylov tolerance is tied to.
+_VELOCITY_DEGREE = {"fem-p1p0": 1, "fem-p1p0-stab": 1, "fem-p2p1": 2, "fem-mini": 1}
 
 
 @dataclass(frozen=True)
@@ -64,11 +67,13 @@ class StokesSolution:
     status : str
         ``"ok"``; ``"singular"``: spurious pressure modes in an unstabilised pair (the pressure
         is not unique; u and p are NaN when SuperLU met an exactly zero pivot, else the
-        velocity may still be usable); ``"nan"``; or ``"inaccurate"`` (residual above 1e-8).
+        velocity may still be usable); ``"nan"``; or ``"inaccurate"`` (a direct solve left a
+        residual above 1e-8; a Krylov solve meets its tolerance or falls back to direct).
     diagnostics : dict
         ``n_velocity_free``, ``n_pressure``, ``n_unknowns``, ``pressure_null_space`` (P0
         pressures: dimension of ker Bᵀ, see ``pressure_nullity``), ``residual``,
-        ``assembly_time``, ``solve_time`` [s].
+        ``assembly_time``, ``solve_time`` [s], and the ``nem.linalg`` solve record
+        (``linear_method``, ``linear_iterations``, ``linear_residual``, …).
     """
 
     pair: Pair
@@ -136,41 +141,27 @@ class StokesSolution:
                 np.add.at(out[c], p1.element_dofs[i], (comps[c] * wphi).sum(axis=1))
         return (out / den).T
 
-    def _errors(self, exact: ExactSolution) -> dict[str, float]:
-        mesh = self.mesh
-        vb = Basis(mesh, self.pair.velocity_element, intorder=_ERROR_INTORDER)
-        pb = vb.with_element(self.pressure_basis.elem)
+    @property
+    def cells(self) -> NDArray[np.float64]:
+        """The mesh triangles (m, 3, 2) in (r, z): the cells of ``verification.norms``."""
+        return np.transpose(self.mesh.p[:, self.mesh.t], (2, 1, 0))
 
-        @Functional
-        def errors(w):
-            r, z = w.x
-            vr, vz = exact.velocity(r, z)
-            g = exact.gradient(r, z)
-            eu = (w.u[0] - vr) ** 2 + (w.u[1] - vz) ** 2
-            uh = w.u.grad
-            eg = (
-                (uh[0][0] - g[0]) ** 2
-                + (uh[0][1] - g[1]) ** 2
-                + (uh[1][0] - g[2]) ** 2
-                + (uh[1][1] - g[3]) ** 2
-                + ((w.u[0] - vr) / r) ** 2
-            )
-            return np.stack([eu, eg, (w.p - exact.pressure(r, z)) ** 2]) * r
+    def evaluate(self, bary: NDArray) -> tuple[NDArray, NDArray, NDArray]:
+        """Velocity (m, q, 2), gradient (m, q, 4), pressure (m, q) at barycentric ``bary`` (q, 3)
+        of every element, by scikit-fem's own bases on that quadrature.
 
-        totals = errors.elemental(vb, u=vb.interpolate(self.u), p=pb.interpolate(self.p))
-        return dict(zip(("l2u", "h1u", "l2p"), np.sqrt(totals.sum(axis=-1)), strict=True))
-
-    def l2_velocity_error(self, exact: ExactSolution) -> float:
-        """‖u − u_ex‖ in L²(Ω; r dr dz) [m/s · m^{3/2}]."""
-        return float(self._errors(exact)["l2u"])
-
-    def h1_velocity_error(self, exact: ExactSolution) -> float:
-        """Axisymmetric H¹ seminorm (∫ |∇(u − u_ex)|² + ((u_r − u_ex,r)/r)² r dr dz)^{1/2}."""
-        return float(self._errors(exact)["h1u"])
-
-    def l2_pressure_error(self, exact: ExactSolution) -> float:
-        """‖p − p_ex‖ in L²(Ω; r dr dz)."""
-        return float(self._errors(exact)["l2p"])
+        The reference coordinates are (λ₁, λ₂): scikit-fem's reference triangle has its vertices
+        at (0, 0), (1, 0), (0, 1) in the order of ``mesh.t`` (affine elements).
+        """
+        ref = np.ascontiguousarray(bary[:, 1:].T)
+        weights = np.full(len(bary), 0.5 / len(bary))  # not used: the caller integrates
+        vb = Basis(self.mesh, self.pair.velocity_element, quadrature=(ref, weights))
+        u = vb.interpolate(self.u)
+        p = vb.with_element(self.pressure_basis.elem).interpolate(self.p)
+        g = u.grad
+        velocity = np.moveaxis(np.asarray(u), 0, -1)
+        gradient = np.stack([g[0][0], g[0][1], g[1][0], g[1][1]], axis=-1)
+        return velocity, gradient, np.asarray(p)
 
 
 def pressure_nullity(B: sp.spmatrix, n_velocity_free: int) -> int:
@@ -241,6 +232,7 @@ def solve_stokes(
     penalty: float = 0.1,
     inertia: Callable[[CellBasis], tuple[sp.spmatrix, NDArray]] | None = None,
     noslip_vertices: NDArray | None = None,
+    linear: str | LinearSolver = "auto",
 ) -> StokesSolution:
     """Solve the axisymmetric Stokes problem of DESIGN §1 on ``mesh`` with the pair ``pair``.
 
@@ -273,6 +265,9 @@ def solve_stokes(
     noslip_vertices : array of int, optional
         Vertices where both velocity components are 0 (plate contact of vertices that landed
         on it), besides the named Dirichlet boundaries.
+    linear : str or nem.linalg.LinearSolver
+        ``nem.linalg.LINEAR_METHODS`` name, or a solver kept across time steps (warm start, AMG
+        reuse). Plain P1–P0 always takes the direct path, which detects its singular systems.
 
     Returns
     -------
@@ -294,7 +289,12 @@ def solve_stokes(
             raise ValueError("Np > 0 needs the orientation a at the vertices")
         p1 = vb.with_element(ElementTriP1())
         aq = np.stack([np.asarray(p1.interpolate(a[:, i, j])) for i in range(3) for j in range(3)])
-        kwargs["a"] = np.moveaxis(aq, 0, -1).reshape(aq.shape[1:] + (3, 3))
+        aq = np.moveaxis(aq, 0, -1).reshape(aq.shape[1:] + (3, 3))
+        if closure == "quadratic":
+            kwargs["a"] = aq
+        else:  # one closure evaluation per assembly, not per basis pair (forms.viscous)
+            C = constitutive.viscosity_matrix(aq, eta=eta, Np=Np, closure=closure)
+            kwargs["C"] = np.moveaxis(C, (-2, -1), (0, 1))
     A = asm(forms.viscous(eta, Np, closure), vb, **kwargs)
     B = -asm(forms.divergence, vb, pb)
     f = np.zeros(vb.N)
@@ -310,41 +310,61 @@ def solve_stokes(
     if pair.stabilised:
         fbs = [InteriorFacetBasis(mesh, pair.pressure, side=i) for i in (0, 1)]
         C = asm(forms.pressure_jump(penalty, eta), fbs, fbs)
-    K = sp.bmat([[A, B.T], [B, -C]], format="csc")
-    rhs = np.concatenate([f, np.zeros(pb.N)])
     D, x = _dirichlet(vb, dirichlet, noslip_vertices)
-    x = np.concatenate([x, np.zeros(pb.N)])
-    free = np.setdiff1d(np.arange(K.shape[0]), D)
-    Kff = K[free][:, free].tocsc()
-    bf = rhs[free] - K[free][:, D] @ x[D]
+    free_u = np.setdiff1d(np.arange(vb.N), D)
+    rhs = np.concatenate([f[free_u] - A[free_u][:, D] @ x[D], -(B[:, D] @ x[D])])
+    component = np.zeros(vb.N, dtype=int)
+    component[vb.split_indices()[1]] = 1
+    system = SaddlePoint(
+        A=A[free_u][:, free_u].tocsr(),
+        B=B[:, free_u].tocsr(),
+        C=C.tocsr() if pair.stabilised else None,
+        schur_mass=asm(forms.pressure_mass, pb) / eta,
+        component=component[free_u],
+    )
+    # plain P1–P0 is singular on most meshes (spurious pressure modes): only the direct path
+    # detects that; every other pair may take the Krylov path (which falls back to direct)
+    if not pair.stabilised and pair.discontinuous_pressure:
+        linear = "direct"
+    solver = linear if isinstance(linear, LinearSolver) else LinearSolver(linear)
     t1 = time.perf_counter()
+    # velocity L² error of degree-k elements ~ (h / L)^(k+1), (h / L)² ~ 1 / n_elements
+    rtol = krylov_tolerance(mesh.nelements ** (-(_VELOCITY_DEGREE[pair.name] + 1) / 2))
     status = "ok"
     try:
-        x[free] = splu(Kff, permc_spec="COLAMD").solve(bf)
-    except RuntimeError:  # SuperLU: "Factor is exactly singular"
-        x[free] = np.nan
+        solution, linear_info = solver.solve(system, rhs, rtol=rtol)
+    except SingularSystem:
+        solution = np.full(system.size, np.nan)
+        linear_info = {
+            "linear_method": "direct",
+            "linear_iterations": 0,
+            "linear_residual": np.nan,
+            "linear_fallback": None,
+        }
         status = "singular"
     t2 = time.perf_counter()
     nullity = 0
     if pair.discontinuous_pressure:
-        nullity = pressure_nullity(B[:, np.setdiff1d(np.arange(vb.N), D)], vb.N - D.size)
-    residual = np.nan
+        nullity = pressure_nullity(system.B, free_u.size)
+    u = x
+    u[free_u] = solution[: free_u.size]
+    p = solution[free_u.size :]
+    residual = linear_info["linear_residual"]
     if status == "ok":
-        if not np.all(np.isfinite(x)):
+        if not np.all(np.isfinite(solution)):
             status = "nan"
-        else:
-            residual = float(np.linalg.norm(Kff @ x[free] - bf) / max(np.linalg.norm(bf), 1e-300))
-            if nullity and not pair.stabilised:
-                status = "singular"
-            elif residual > _RESIDUAL_TOL:
-                status = "inaccurate"
+        elif nullity and not pair.stabilised:
+            status = "singular"
+        elif residual > _RESIDUAL_TOL and linear_info["linear_method"] == "direct":
+            status = "inaccurate"
     diagnostics = {
         "n_velocity_free": int(vb.N - D.size),
         "n_pressure": int(pb.N),
-        "n_unknowns": int(free.size),
+        "n_unknowns": int(system.size),
         "pressure_null_space": nullity,
         "residual": residual,
         "assembly_time": t1 - t0,
         "solve_time": t2 - t1,
+        **linear_info,
     }
-    return StokesSolution(pair, vb, pb, x[: vb.N], x[vb.N :], status, diagnostics)
+    return StokesSolution(pair, vb, pb, u, p, status, diagnostics)

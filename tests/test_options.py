@@ -22,8 +22,8 @@ def _case(key: str, value) -> tuple[str, dict, str]:
     if key.startswith("inertia.") or (key, value) == ("geometry.shape", "sphere"):
         base = "drop_impact"  # inertia needs ω = 0, the sphere its own fields
     overrides = {**SMALL, key: value}
-    if key == "suspension.closure" and value != "quadratic":
-        overrides["time.orientation_method"] = "rk4"  # the exact integrator is quadratic only
+    if key == "suspension.closure":
+        overrides["time.orientation_method"] = None  # the closure's default integrator
     if key == "nem.gauss_order":
         overrides["nem.integration"] = "gauss"
     solver = "fem-p1p0-stab" if key.startswith("fem.") else "nem"

@@ -4,6 +4,7 @@ import copy
 import dataclasses
 import json
 import math
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -61,7 +62,7 @@ MALFORMED = [
     (variant(fluid=DELETE), "fluid"),
     (variant(time=DELETE), "time"),
     (variant(geometry=DELETE), "geometry"),
-    (variant(solver={"name": "nem"}), "solver"),
+    (variant(solvers={"name": "nem"}), "solvers"),
     (variant(suspension__Np=-1.0), "suspension.Np"),
     (variant(suspension__Np=DELETE), "suspension.Np"),
     (variant(suspension__Dr=-math.inf), "suspension.Dr"),
@@ -285,3 +286,19 @@ def test_dataclasses_replace_revalidates_and_scene_is_frozen():
     assert caught.value.field == "fluid.viscosity"
     with pytest.raises(dataclasses.FrozenInstanceError):
         scene.fluid.viscosity = 1.0  # type: ignore[misc]
+
+
+@pytest.mark.parametrize("closure", ["linear", "hybrid", "ibof", "orw3"])
+def test_does_the_orientation_method_follow_the_closure(closure):
+    raw = tomllib.loads(Path("scenes/newtonian_drop.toml").read_text())
+    raw["suspension"]["closure"] = closure
+    raw["time"].pop("orientation_method", None)
+    assert parse_scene(raw).time.orientation_method == "rk4"  # exact integrates quadratic only
+    raw["time"]["orientation_method"] = "exact"
+    with pytest.raises(
+        SceneError, match=r"time\.orientation_method = \"exact\" is not allowed"
+    ) as e:
+        parse_scene(raw)
+    assert e.value.field == "time.orientation_method" and "allowed with" in str(e.value)
+    raw["suspension"]["closure"] = "quadratic"
+    assert parse_scene(raw).time.orientation_method == "exact"

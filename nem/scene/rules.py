@@ -93,15 +93,18 @@ class Number:
 
 @dataclass(frozen=True)
 class Integer:
-    """An integer (not a bool, not a float) in [ge, le]."""
+    """An integer (not a bool, not a float) in [ge, le]; None allowed when ``optional``."""
 
     ge: int
     le: int
+    optional: bool = False
 
     def describe(self) -> str:
         return f"an integer in [{self.ge}, {self.le}]"
 
-    def __call__(self, value: Any) -> int:
+    def __call__(self, value: Any) -> int | None:
+        if value is None and self.optional:
+            return None
         if not isinstance(value, numbers.Integral) or isinstance(value, bool | np.bool_):
             raise Refused(f"must be {self.describe()}")
         if not self.ge <= value <= self.le:
@@ -118,11 +121,14 @@ class Choice:
     """
 
     options: tuple[str, ...] | tuple[int, ...]
+    optional: bool = False  # None allowed: the section (or scene) resolves a default
 
     def describe(self) -> str:
         return "one of " + ", ".join(show(o) for o in self.options)
 
     def __call__(self, value: Any) -> Any:
+        if value is None and self.optional:
+            return None
         kind = type(self.options[0])
         if isinstance(value, bool | np.bool_) or not isinstance(value, kind):
             raise Refused(f"must be {self.describe()}")

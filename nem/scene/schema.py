@@ -18,9 +18,10 @@ import numpy as np
 
 from fem_baseline.options import MESH_KINDS, SMOOTHINGS
 from nem.interp import INTERPOLANTS
+from nem.linalg import LINEAR_METHODS
 from nem.physics.closures import CLOSURES
 from nem.physics.orientation import METHODS as ORIENTATION_METHODS
-from nem.physics.orientation import k_from_aspect_ratio
+from nem.physics.orientation import check_method, default_method, k_from_aspect_ratio
 from nem.scene.rules import (
     Choice,
     Flag,
@@ -32,12 +33,21 @@ from nem.scene.rules import (
     Text,
     check,
     rule_field,
+    show,
 )
+from nem.solver.cloud import SPACINGS
 from nem.solver.inertia import MASSES
 from nem.solver.inertia import SCHEMES as INERTIA_SCHEMES
 from nem.solver.integration import INTEGRATIONS
 from nem.solver.pressure import PRESSURES
 from nem.solver.quadrature import TRIANGLE_DEGREES
+from nem.solver.timestep import (
+    DT_MIN_FRACTION,
+    MAX_STEP_SPACINGS,
+    ORIENTATION_PER_STEP,
+    SHEAR_PER_STEP,
+    SPACINGS_PER_STEP,
+)
 
 RPM = 2.0 * math.pi / 60.0  # rad/s per revolution per minute
 
@@ -48,6 +58,28 @@ LATERAL = ("free", "exact_traction", "exact_velocity")
 #: Node / vertex update over a step, implemented by both steppers' ``advance``.
 POSITION_UPDATES = ("euler", "midpoint")
 MIN_NODES = 20
+
+
+def resolve_alternative(
+    raw: dict[str, Any], section: str, name: str, alternative: str, rule, convert
+) -> None:
+    """Replace the input-only ``alternative`` key by the field ``name`` (in place).
+
+    ``convert`` is a factor or a function from the (validated) alternative to the field:
+    ``omega_rpm`` → ``omega`` is × 2π/60, ``aspect_ratio`` → ``k`` is (r² − 1)/(r² + 1). Both
+    keys at once are refused.
+    """
+    if alternative not in raw:
+        return
+    if name in raw:
+        raise SceneError(
+            f"{section}.{name} and {section}.{alternative} are both given: give at most one",
+            field=f"{section}.{alternative}",
+        )
+    value = check(rule, raw.pop(alternative), f"{section}.{alternative}")
+    raw[name] = float(convert(value) if callable(convert) else value * convert)
+
+
 MAX_DROP_RADIUS = 3.0  # R / w: beyond it the Gaussian edge is thinner than e^-9 H ≈ 1.2e-4 H
 
 
@@ -75,15 +107,8 @@ class Fluid(Section):
 
     @classmethod
     def _resolve(cls, raw: dict[str, Any]) -> dict[str, Any]:
-        if "omega_rpm" in raw:
-            if "omega" in raw:
-                raise SceneError(
-                    "fluid.omega and fluid.omega_rpm are both given: give exactly one",
-                    field="fluid.omega_rpm",
-                )
-            rpm = check(Number(ge=0, unit="rpm"), raw.pop("omega_rpm"), "fluid.omega_rpm")
-            raw["omega"] = rpm * RPM
-        elif "omega" not in raw:
+        resolve_alternative(raw, "fluid", "omega", "omega_rpm", Number(ge=0, unit="rpm"), RPM)
+        if "omega" not in raw:
             raise SceneError(
                 "fluid.omega is missing: required, give omega [rad/s] or omega_rpm [rpm], >= 0",
                 field="fluid.omega",
@@ -105,14 +130,9 @@ class Suspension(Section):
 
     @classmethod
     def _resolve(cls, raw: dict[str, Any]) -> dict[str, Any]:
-        if "aspect_ratio" in raw:
-            if "k" in raw:
-                raise SceneError(
-                    "suspension.k and suspension.aspect_ratio are both given: give at most one",
-                    field="suspension.aspect_ratio",
-                )
-            ra = check(Number(ge=1), raw.pop("aspect_ratio"), "suspension.aspect_ratio")
-            raw["k"] = float(k_from_aspect_ratio(ra))
+        resolve_alternative(
+            raw, "suspension", "k", "aspect_ratio", Number(ge=1), k_from_aspect_ratio
+        )
         return raw
 
 
@@ -218,7 +238,17 @@ class NemOptions(Section):
     pressure: str = rule_field(Choice(PRESSURES), default="node")
     pressure_jump: float = rule_field(Number(ge=0, le=100), default=0.01)
     split_length: float = rule_field(Number(ge=0, le=100), default=1.6)
+    remove_length: float = rule_field(Number(ge=0, le=0.8), default=0.0)
+    spacing: str = rule_field(Choice(SPACINGS), default="initial")
     alpha: float = rule_field(Number(gt=0, le=100), default=1.5)
+
+    def _cross_check(self) -> None:
+        if self.remove_length > 0.0 and not self.remove_length < 0.5 * self.split_length:
+            # the halves of a split edge would be removed again at once
+            self._refuse(
+                "remove_length",
+                f"must be < nem.split_length / 2 = {0.5 * self.split_length:g} (or 0: never)",
+            )
 
 
 @dataclass(frozen=True)
@@ -234,19 +264,77 @@ class FemOptions(Section):
 
 @dataclass(frozen=True)
 class TimeOptions(Section):
-    """Time step, number of steps and integrators."""
+    """How long to run and how to step: a fixed Δt, or steps chosen by the flow (adaptive).
+
+    Exactly one of ``steps`` (fixed Δt = ``dt``) or ``end`` [s]. With ``adaptive`` (needs
+    ``end``) every step is the largest the criteria of ``nem.solver.timestep`` allow, at most
+    ``dt`` and at least ``dt_min``: the shear a node's cell takes (max |∇v| Δt <=
+    ``shear_per_step``), the node displacement in local spacings (<= ``spacings_per_step``)
+    and the change of the orientation tensor (max ‖Δa‖ <= ``orientation_per_step``).
+    """
 
     SECTION: ClassVar[str] = "time"
 
     dt: float = rule_field(Number(gt=0, unit="s"))
-    steps: int = rule_field(Integer(1, 10_000_000))
-    orientation_method: str = rule_field(Choice(ORIENTATION_METHODS), default="exact")
+    steps: int | None = rule_field(Integer(1, 10_000_000, optional=True), default=None)
+    end: float | None = rule_field(Number(gt=0, unit="s", optional=True), default=None)
+    adaptive: bool = rule_field(Flag(), default=False)
+    dt_min: float | None = rule_field(Number(gt=0, unit="s", optional=True), default=None)
+    shear_per_step: float = rule_field(Number(gt=0, le=10), default=SHEAR_PER_STEP)
+    spacings_per_step: float = rule_field(
+        Number(gt=0, le=MAX_STEP_SPACINGS), default=SPACINGS_PER_STEP
+    )
+    orientation_per_step: float = rule_field(Number(gt=0, le=1), default=ORIENTATION_PER_STEP)
+    # None: the closure's default (``nem.physics.orientation.default_method``), set by Scene
+    orientation_method: str | None = rule_field(
+        Choice(ORIENTATION_METHODS, optional=True), default=None
+    )
     position_update: str = rule_field(Choice(POSITION_UPDATES), default="euler")
+
+    def _cross_check(self) -> None:
+        if (self.steps is None) == (self.end is None):
+            given = "both are given" if self.steps is not None else "neither is given"
+            raise SceneError(
+                f"time.steps and time.end: give exactly one ({given}): steps, an integer in "
+                "[1, 10000000], or end > 0 [s]",
+                field="time.end" if self.steps is not None else "time.steps",
+            )
+        if self.adaptive and self.end is None:
+            self._refuse("adaptive", "needs time.end (an adaptive run stops at a time, not a step)")
+        if self.dt_min is not None:
+            if not self.adaptive:
+                self._refuse("dt_min", "only used with time.adaptive = true: leave it out")
+            if not self.dt_min < self.dt:
+                self._refuse("dt_min", f"must be < time.dt = {self.dt:g} [s]")
 
     @property
     def t_end(self) -> float:
         """Final time [s]."""
-        return self.dt * self.steps
+        return self.end if self.end is not None else self.dt * self.steps
+
+    @property
+    def smallest_step(self) -> float:
+        """Δt below which an adaptive run stops [s]: ``dt_min``, default DT_MIN_FRACTION · dt."""
+        return self.dt_min if self.dt_min is not None else DT_MIN_FRACTION * self.dt
+
+    @property
+    def fixed_steps(self) -> int | None:
+        """Number of steps of a fixed-Δt run (the last one shortened to land on ``end``)."""
+        if self.adaptive:
+            return None
+        if self.steps is not None:
+            return self.steps
+        # a whole number of steps to round-off is not rounded up to one more sliver of a step
+        return max(1, math.ceil(self.end / self.dt * (1.0 - 1e-12)))
+
+
+@dataclass(frozen=True)
+class SolverOptions(Section):
+    """Linear-solver path shared by NEM and the FEM baselines (``nem.linalg``)."""
+
+    SECTION: ClassVar[str] = "solver"
+
+    linear: str = rule_field(Choice(LINEAR_METHODS), default="auto")
 
 
 @dataclass(frozen=True)
@@ -271,13 +359,20 @@ class InitialState(Section):
 
 @dataclass(frozen=True)
 class OutputOptions(Section):
-    """What the run writes."""
+    """What the run writes, and when: every ``every``-th step or every ``interval`` seconds."""
 
     SECTION: ClassVar[str] = "output"
 
     vtk: bool = rule_field(Flag(), default=True)
     every: int = rule_field(Integer(1, 10_000_000), default=1)
+    interval: float | None = rule_field(Number(gt=0, unit="s", optional=True), default=None)
     orientation: bool = rule_field(Flag(), default=False)
+
+    def _cross_check(self) -> None:
+        if self.interval is not None and self.every != 1:
+            self._refuse(
+                "every", "must be 1 (left out) with output.interval: write by steps or by time"
+            )
 
 
 SECTIONS: dict[str, type[Section]] = {
@@ -290,6 +385,7 @@ SECTIONS: dict[str, type[Section]] = {
     "inertia": InertiaOptions,
     "initial": InitialState,
     "output": OutputOptions,
+    "solver": SolverOptions,
 }
 REQUIRED = ("fluid", "suspension", "geometry", "time")
 NAME = Text(r"[A-Za-z0-9_.-]+", "a non-empty string of letters, digits, '_', '.', '-'")
@@ -310,8 +406,27 @@ class Scene(Section):
     inertia: InertiaOptions = rule_field(Instance(InertiaOptions))
     initial: InitialState = rule_field(Instance(InitialState))
     output: OutputOptions = rule_field(Instance(OutputOptions))
+    solver: SolverOptions = rule_field(Instance(SolverOptions))
 
-    def _cross_check(self) -> None:
+    def _check_orientation_method(self) -> None:
+        """The orientation integrator must suit the closure: "exact" linearises the quadratic
+        closure only; an unset one takes the closure's default."""
+        closure, method = self.suspension.closure, self.time.orientation_method
+        if method is None:
+            time = dataclasses.replace(self.time, orientation_method=default_method(closure))
+            object.__setattr__(self, "time", time)
+            return
+        try:
+            check_method(method, closure)
+        except ValueError as exc:
+            raise SceneError(
+                f"time.orientation_method = {show(method)} is not allowed with suspension.closure"
+                f" = {show(closure)}: {exc}",
+                field="time.orientation_method",
+            ) from None
+
+    def _check_inertia(self) -> None:
+        """Inertia needs a non-rotating frame; an initial velocity or a gap needs inertia."""
         inertial = self.inertia.enabled
         if inertial and self.fluid.omega > 0.0:
             raise SceneError(
@@ -334,6 +449,10 @@ class Scene(Section):
                 "geometry.gap = 0",
                 field="geometry.gap",
             )
+
+    def _cross_check(self) -> None:
+        self._check_orientation_method()
+        self._check_inertia()
 
     def to_dict(self) -> dict[str, Any]:
         """The resolved scene, JSON-able, SI (omega in rad/s, k not aspect_ratio)."""

@@ -49,13 +49,19 @@ class VelocityHistory:
         """The history after a step of ``dt`` that ended with ``velocity`` (n, 2)."""
         return VelocityHistory(np.array(velocity, dtype=float), self.current, float(dt))
 
-    def with_midpoints(self, i: NDArray, j: NDArray) -> VelocityHistory:
-        """Nodes appended at the midpoints of edges (i, j) take the mean of their ends' values."""
+    def appended(self, weights: sp.spmatrix) -> VelocityHistory:
+        """New nodes appended with the velocities ``weights @ v`` (rows: interpolation weights
+        of the new nodes on the old ones, e.g. Sibson at their material points)."""
 
         def extend(v: NDArray | None) -> NDArray | None:
-            return None if v is None else np.concatenate([v, 0.5 * (v[i] + v[j])])
+            return None if v is None else np.concatenate([v, weights @ v])
 
         return VelocityHistory(extend(self.current), extend(self.previous), self.dt_previous)
+
+    def kept(self, keep: NDArray) -> VelocityHistory:
+        """The history of the nodes selected by ``keep`` (a mask or indices), e.g. after removal."""
+        previous = None if self.previous is None else self.previous[keep]
+        return VelocityHistory(self.current[keep], previous, self.dt_previous)
 
 
 def bdf_coefficients(

@@ -5,9 +5,10 @@
 
 K from ``assembly.viscous_matrix``, G from ``pressure.divergence_matrix``, C the optional
 pressure-jump term. Dirichlet values are eliminated; the remaining symmetric indefinite system
-is factorised by SuperLU (see ``_factor_and_solve`` for the ordering) and its residual checked.
+is solved by ``nem.linalg`` (SuperLU, or GMRES with a block preconditioner) and checked.
 Pressure cells whose divergence row vanishes after elimination (every velocity around them is
 prescribed) carry no information: they are dropped, set to zero and counted in ``info``.
+``info["status"]`` says how the solve went (``_status``).
 """
 
 from __future__ import annotations
@@ -17,13 +18,20 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
 from nem.errors import BlowUp
+from nem.geometry.delaunay import triangle_volumes
+from nem.linalg import (
+    DIRECT_RESIDUAL_TOL,
+    LinearSolver,
+    SaddlePoint,
+    SingularSystem,
+    krylov_tolerance,
+)
 from nem.solver.assembly import body_force_vector, viscous_matrix
 from nem.solver.integration import IntegrationRule, ShapeFunction
-from nem.solver.pressure import divergence_matrix
+from nem.solver.pressure import divergence_matrix, node_pressure_basis
 from nem.solver.quadrature import segment_rule
 
 
@@ -75,6 +83,7 @@ def solve_stokes(
     load: NDArray | None = None,
     stabilisation: float = 0.0,
     mass: sp.spmatrix | None = None,
+    linear: str | LinearSolver = "auto",
 ) -> StokesSolution:
     """Solve for nodal velocity and pressure.
 
@@ -89,6 +98,8 @@ def solve_stokes(
     mass : extra velocity-block matrix (2n × 2n) added to K before the Dirichlet values are
         eliminated: the inertia term (ρ c₀/Δt) M of ``nem.solver.inertia`` (its right-hand
         side comes in ``load``).
+    linear : ``nem.linalg.LINEAR_METHODS`` name, or a ``LinearSolver`` kept across time steps
+        (warm start, AMG reuse).
     """
     n = len(domain.nodes)
     tic = time.perf_counter()
@@ -119,54 +130,72 @@ def solve_stokes(
     c = None
     if stabilisation > 0.0 and pressure == "node":  # jumps between node pressures
         c = s**2 * pressure_jump_matrix(domain, stabilisation / eta)[keep][:, keep]
-    system = sp.bmat([[k_ff, -g_f.T], [-g_f, -c if c is not None else None]], format="csc")
-    tic = time.perf_counter()
-    x, ordering = _factor_and_solve(system, np.concatenate([rhs_v, rhs_p]), symmetric=c is not None)
-    t_solve = time.perf_counter() - tic
+    mass = _lumped_pressure_mass(pressure, rule, domain)[keep]
+    system = SaddlePoint(
+        A=k_ff.tocsr(),
+        B=-g_f.tocsr(),
+        C=c,
+        schur_mass=s**2 * mass / eta,
+        component=(free >= n).astype(int),  # [v_r (n), v_z (n)]
+    )
+    solver = linear if isinstance(linear, LinearSolver) else LinearSolver(linear)
+    try:
+        # velocity L² error of a linearly complete interpolant ~ (h / L)², h / L = n^(-1/2)
+        x, linear_info = solver.solve(
+            system, np.concatenate([rhs_v, rhs_p]), rtol=krylov_tolerance(1.0 / n)
+        )
+    except SingularSystem as exc:
+        raise BlowUp(f"Stokes system is singular ({exc})") from exc
+    if linear_info["linear_residual"] > DIRECT_RESIDUAL_TOL and linear_info["ordering"]:
+        raise BlowUp(
+            "Stokes system is ill-conditioned: relative residual "
+            f"{linear_info['linear_residual']:.2g} with every SuperLU ordering"
+        )
     v = prescribed.copy()
     v[free] = x[: len(free)]
     p = np.zeros(g.shape[0])
     p[keep] = s * x[len(free) : len(free) + len(keep)]
     info = {
+        "status": _status(
+            linear_info["ordering"], pivot_free=system.pivot_free, dropped=g.shape[0] - len(keep)
+        ),
         "n_velocity_dofs": int(len(free)),
         "n_pressure_dofs": int(len(keep)),
         "dropped_pressures": int(g.shape[0] - len(keep)),
         "assembly_s": t_assemble,
-        "solve_s": t_solve,
-        "ordering": ordering,
+        **linear_info,
     }
     return StokesSolution(np.stack([v[:n], v[n:]], axis=1), p, to_nodes @ p, info)
 
 
-# relative residual above which a factorisation is not trusted and the next ordering is tried
-_RESIDUAL_TOL = 1e-9
+STATUSES = ("ok", "fallback", "singular")
 
 
-def _factor_and_solve(system: sp.csc_matrix, rhs: NDArray, *, symmetric: bool):
-    """SuperLU solve of the saddle-point system; returns (x, ordering used).
+def _status(ordering: str | None, *, pivot_free: bool, dropped: int) -> str:
+    """What the solve knows of itself (``info["status"]``, one of ``STATUSES``).
 
-    With the pressure-jump block the pressure diagonal is non-zero and the matrix is symmetric:
-    a minimum-degree ordering of A + Aᵀ without pivoting (SuperLU's symmetric mode) has half the
-    fill of COLAMD and factorises ~7× faster at 10⁴ nodes. It is checked by its residual and,
-    like a zero pressure diagonal (no stabilisation), falls back to COLAMD with partial pivoting.
+    ``"singular"``: pressures were dropped (their cells touch no free velocity: the pressure
+    there is not determined and is set to 0); ``"fallback"``: the symmetric ordering without
+    pivoting failed (zero pivot or residual above ``nem.linalg.DIRECT_RESIDUAL_TOL``), a sign of
+    a nearly singular system, and COLAMD with partial pivoting met the residual check; ``"ok"``:
+    the first ordering, or the Krylov path, met its check. A solve that meets no check raises
+    ``BlowUp`` instead.
     """
-    attempts = [("COLAMD", {})]
-    if symmetric:
-        attempts.insert(
-            0,
-            ("MMD_AT_PLUS_A", {"diag_pivot_thresh": 0.0, "options": {"SymmetricMode": True}}),
-        )
-    norm = np.linalg.norm(rhs)
-    for ordering, options in attempts:
-        try:
-            x = spla.splu(system, permc_spec=ordering, **options).solve(rhs)
-        except RuntimeError as exc:  # SuperLU: "Factor is exactly singular"
-            error = exc
-            continue
-        if np.all(np.isfinite(x)) and np.linalg.norm(system @ x - rhs) <= _RESIDUAL_TOL * norm:
-            return x, ordering
-        error = RuntimeError(f"residual too large with {ordering}")
-    raise BlowUp(f"Stokes system is singular or ill-conditioned ({error})")
+    if dropped:
+        return "singular"
+    return "fallback" if pivot_free and ordering == "COLAMD" else "ok"
+
+
+def _lumped_pressure_mass(kind: str, rule: IntegrationRule, domain) -> NDArray:
+    """Row sums of the r-weighted pressure mass ∫ ψ_I ψ_J r dΩ of the pressure space (n_p,).
+
+    Node pressure: the pressure basis is a partition of unity, so the row sums are Ψᵀ w — the
+    SCNI cell volumes W_I, or the lumped eq. 23 mass under Gauss integration. Triangle
+    pressure: ∫_T r dA (the mass is diagonal).
+    """
+    if kind == "node":
+        return node_pressure_basis(rule).T @ rule.weights
+    return triangle_volumes(domain.nodes, domain.triangles)
 
 
 def pressure_jump_matrix(domain, weight: float) -> sp.csr_matrix:

@@ -36,6 +36,9 @@ class Guarded:
     def solve(self):
         self._call(self._s.solve)
 
+    def propose_dt(self):
+        return self._call(self._s.propose_dt)
+
     def advance(self, dt):
         self._call(self._s.advance, dt)
 
@@ -45,11 +48,15 @@ class Guarded:
     @staticmethod
     def _call(fn, *args):
         try:
-            fn(*args)
+            return fn(*args)
         except BlowUp:
             raise
         except Exception as exc:  # noqa: BLE001 - every other failure is a finding to report
             raise BlowUp(f"crash: {type(exc).__name__}: {exc}") from exc
+
+
+#: Headers of :meth:`RunSummary.cells`.
+CELL_HEADERS = ["outcome", "min eig a", "max eig a", "volume drift"]
 
 
 @dataclass(frozen=True)
@@ -58,7 +65,7 @@ class RunSummary:
 
     status: str
     reason: str | None
-    steps: int  # asked for
+    steps: int | None  # asked for (None: a run to an end time)
     steps_done: int
     volume_drift: float  # V_end / V_0 − 1
     max_abs_volume_drift: float
@@ -73,7 +80,7 @@ class RunSummary:
 
     @property
     def finished(self) -> bool:
-        return self.status == "ok" and self.steps_done == self.steps
+        return self.status == "ok" and self.steps in (None, self.steps_done)
 
     @property
     def stable(self) -> bool:
@@ -100,6 +107,10 @@ class RunSummary:
             parts.append(f"the volume drifted by {self.max_abs_volume_drift:.2%}")
         return "; ".join(parts) or "it failed"
 
+    def cells(self) -> list:
+        """The cells every stability table shows for a run, under ``CELL_HEADERS``."""
+        return [self.outcome(), self.min_eig_a, self.max_eig_a, self.volume_drift]
+
     def emit(self, report, prefix: str, keys: tuple[str, ...] | None = None) -> None:
         """Put the summary's figures into the report under ``prefix``."""
         keys = keys or (
@@ -117,7 +128,9 @@ class RunSummary:
         report.figure(f"{prefix}.stable", self.stable)
 
 
-def summarise(records: list[dict], status: str, reason: str | None, steps: int) -> RunSummary:
+def summarise(
+    records: list[dict], status: str, reason: str | None, steps: int | None
+) -> RunSummary:
     """Status, steps, volume drift and eigenvalue range of a run's records."""
     if not records:
         nan = math.nan
@@ -154,7 +167,8 @@ def run_case(label: str, scene, solver: str = "nem", nodes=None) -> tuple[RunSum
     res = driver.run(scene, Guarded(stepper), None, progress=False)
     s = summarise(res.records, res.status, res.reason, scene.time.steps)
     print(
-        f"  stability {label}: {res.status} at step {s.steps_done}/{scene.time.steps} "
+        f"  stability {label}: {res.status} at step {s.steps_done}/{scene.time.steps or '-'} "
+        f"(t = {s.t_end:.4g}/{scene.time.t_end:.4g} s) "
         f"({time.perf_counter() - tic:.1f} s){'; ' + res.reason if res.reason else ''}",
         file=sys.stderr,
         flush=True,
