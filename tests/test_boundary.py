@@ -53,7 +53,9 @@ def test_does_the_local_spacing_of_a_delaunay_triangulation_equal_the_nearest_di
 
 @pytest.mark.parametrize("path", SCENES, ids=[p.stem for p in SCENES])
 def test_do_nem_conditions_and_flags_agree_on_every_node(path):
-    scene = load_scene(path).with_overrides({**small(path), "time.steps": 3, "time.adaptive": False})
+    scene = load_scene(path).with_overrides(
+        {**small(path), "time.steps": 3, "time.adaptive": False}
+    )
     stepper = make_stepper(scene, "nem")
     stepper.solve()
     for _ in range(scene.time.steps + 1):
