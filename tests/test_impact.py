@@ -126,8 +126,20 @@ def test_does_a_node_that_would_crowd_a_plate_node_wait_above_it():
     moved[above, 1] = -1e-6  # would land on the lowest node's spot
     out = stepper._land(start, moved)
     limit = CROWD_SPACINGS * stepper.spacing
-    assert limit < start[above, 1]  # the node starts higher than the limit: it stops there
-    assert not stepper.on_plate[above] and out[above, 1] == limit
+    assert limit < start[above, 1]  # the node starts higher: half-way down to the limit
+    assert not stepper.on_plate[above] and out[above, 1] == 0.5 * (start[above, 1] + limit)
+
+
+def test_do_two_nodes_waiting_above_each_other_stay_apart():
+    stepper = NemStepper(IMPACT.with_overrides({"geometry.nodes": 60, "geometry.gap": 0.0}))
+    axis = np.flatnonzero(stepper.on_axis & ~stepper.on_plate)
+    low = axis[np.argsort(stepper.nodes[axis, 1])[:2]]  # the two lowest axis nodes off the plate
+    start = stepper.nodes.copy()
+    moved = start.copy()
+    moved[low, 1] = -1e-6  # both would land on the lowest node's spot
+    out = stepper._land(start, moved)
+    assert not stepper.on_plate[low].any()
+    assert out[low[0], 1] < out[low[1], 1]  # still above each other, in the same order
 
 
 def test_does_the_fem_baseline_carry_inertia_and_land_vertices_on_the_plate():

@@ -525,9 +525,10 @@ class NemStepper:
         on the plate, also one that landed in a midpoint's half step). Near a no-slip plate the
         fluid approaches it only like v_z ∝ z², so a node that would land within
         CROWD_SPACINGS of a node already there (or of another node landing in the same move)
-        overshot in the explicit position update: it stops CROWD_SPACINGS above the plate (or
-        stays at its height if it is lower), so the cloud keeps no coincident nodes and no
-        triangle thinner than that.
+        overshot in the explicit position update: it goes half-way down to CROWD_SPACINGS above
+        the plate (or stays at its height if it is lower). The map is strictly increasing in the
+        start height, so two waiting nodes above each other (on the axis) never coincide, and
+        no triangle on the plate gets thinner than that.
         """
         moved[self.on_plate, 1] = 0.0
         reach = (moved[:, 1] <= 0.0) | on_line(moved[:, 1], 0.0, nearest_distances(moved))
@@ -545,7 +546,8 @@ class NemStepper:
             crowded[max(a, b)] = True
         land, wait = candidates[~crowded], candidates[crowded]
         moved[land, 1] = 0.0
-        moved[wait, 1] = np.minimum(start[wait, 1], limit)
+        height = start[wait, 1]
+        moved[wait, 1] = np.where(height > limit, 0.5 * (height + limit), height)
         self.on_plate = self.on_plate.copy()
         self.on_plate[land] = True
         return moved
