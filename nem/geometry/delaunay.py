@@ -192,6 +192,9 @@ def circumcircles(nodes: np.ndarray, triangles: np.ndarray) -> tuple[np.ndarray,
     d = 2.0 * (b[:, 0] * c[:, 1] - b[:, 1] * c[:, 0])
     bb = (b * b).sum(axis=1)
     cc = (c * c).sum(axis=1)
-    ur = (c[:, 1] * bb - b[:, 1] * cc) / d
-    uz = (b[:, 0] * cc - c[:, 0] * bb) / d
+    # a degenerate (zero-area) triangle, e.g. a flat Delaunay sliver of nodes on the plate, has
+    # its centre at infinity: inf (or nan) radius, which no α-shape keeps
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ur = (c[:, 1] * bb - b[:, 1] * cc) / d
+        uz = (b[:, 0] * cc - c[:, 0] * bb) / d
     return x0 + np.column_stack([ur, uz]), ur * ur + uz * uz
