@@ -106,9 +106,15 @@ class Report:
         """Write the PNGs, ``index.md`` (``header`` and the sections) and ``figures.json``."""
         if self.out_dir is None:
             raise ValueError("Report.write needs an out_dir")
+        text = header + "\n".join(self.sections)
+        figures = json.dumps(self.figures, indent=1, sort_keys=True)
+        for name, content in (("index.md", text), ("figures.json", figures)):
+            if str(REPO) in content:  # a committed report must read the same on every machine
+                raise ValueError(
+                    f"{name} names this machine's repository folder {REPO}: a study printed an "
+                    "absolute path (use verification.report.repo_relative)"
+                )
         for filename, data in self.images.items():
             atomic_write_bytes(self.out_dir / filename, data)
-        atomic_write_text(self.out_dir / "index.md", header + "\n".join(self.sections))
-        atomic_write_text(
-            self.out_dir / "figures.json", json.dumps(self.figures, indent=1, sort_keys=True)
-        )
+        atomic_write_text(self.out_dir / "index.md", text)
+        atomic_write_text(self.out_dir / "figures.json", figures)
