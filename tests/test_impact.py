@@ -9,6 +9,7 @@ from scipy.spatial import cKDTree
 
 from nem.cli import main
 from nem.driver import run
+from nem.geometry.alpha_shape import ON_FREE
 from nem.layout import initial_nodes, spacing
 from nem.scene import SceneError, load_scene
 from nem.solver.stepper import CROWD_SPACINGS, NemStepper
@@ -124,10 +125,22 @@ def test_does_a_node_that_would_crowd_a_plate_node_wait_above_it():
     start = stepper.nodes.copy()
     moved = start.copy()
     moved[above, 1] = -1e-6  # would land on the lowest node's spot
-    out = stepper._land(start, moved)
+    out, waiting = stepper._land(start, moved)
     limit = CROWD_SPACINGS * stepper.spacing
     assert limit < start[above, 1]  # the node starts higher: half-way down to the limit
     assert not stepper.on_plate[above] and out[above, 1] == 0.5 * (start[above, 1] + limit)
+    assert waiting.tolist() == [above]  # the step then merges it into the plate node
+
+
+def test_does_a_waiting_node_inside_the_fluid_merge_into_the_plate_node():
+    scene = IMPACT.with_overrides({"geometry.nodes": 60, "geometry.gap": 0.0})
+    stepper = NemStepper(scene)
+    stepper.solve()
+    above = np.argmin(np.where(stepper.on_axis & ~stepper.on_plate, stepper.nodes[:, 1], np.inf))
+    assert not stepper.domain.node_flags[above] & ON_FREE  # an interior axis node
+    n = len(stepper.nodes)
+    stepper._remove_crowded(stepper.domain, np.array([above]))
+    assert len(stepper.nodes) == n - 1 and stepper.cloud_record["n_removed"] == 1
 
 
 def test_do_two_nodes_waiting_above_each_other_stay_apart():
@@ -137,7 +150,7 @@ def test_do_two_nodes_waiting_above_each_other_stay_apart():
     start = stepper.nodes.copy()
     moved = start.copy()
     moved[low, 1] = -1e-6  # both would land on the lowest node's spot
-    out = stepper._land(start, moved)
+    out, waiting = stepper._land(start, moved)
     assert not stepper.on_plate[low].any()
     assert out[low[0], 1] < out[low[1], 1]  # still above each other, in the same order
 

@@ -266,14 +266,14 @@ class NemStepper:
         if self.scene.time.position_update == "midpoint":
             self._move(start, 0.5 * dt, self.solution.velocity)
             self.solve(0.5 * dt, "euler")
-        self._move(start, dt, self.solution.velocity)
+        waiting = self._move(start, dt, self.solution.velocity)
         # the fluid volume the move alone gives: the last domain's triangles, carried
         moved = 2.0 * np.pi * float(np.sum(triangle_volumes(self.nodes, start_domain.triangles)))
         self.cloud_record = _cloud_record()
         if self.scene.nem.split_length > 0.0:
             self._split_long_edges(start, start_domain)
-        if self.scene.nem.remove_length > 0.0:
-            self._remove_crowded(start_domain)
+        if self.scene.nem.remove_length > 0.0 or len(waiting):
+            self._remove_crowded(start_domain, waiting)
         self.solve(dt)
         if self.history is not None:
             self.history = self.history.advanced(self.solution.velocity, dt)
@@ -455,8 +455,13 @@ class NemStepper:
         if self.history is not None:
             self.history = self.history.kept(keep)
 
-    def _remove_crowded(self, start_domain: AlphaShape) -> None:
-        """Remove one node of each pair closer than ``nem.remove_length`` local spacings.
+    def _remove_crowded(self, start_domain: AlphaShape, waiting: NDArray) -> None:
+        """Remove one node of each pair closer than ``nem.remove_length`` local spacings, and
+        the ``waiting`` nodes (``_land``) inside the fluid: such a node has reached the plate where
+        a plate node already is, so it merges into it (left waiting above a stagnation point,
+        nodes pile up on the axis until two nearly coincide and the solve goes unstable: the
+        quick impact run at t = 2.6 ms). A waiting free-surface node stays: the surface is its
+        polygon.
 
         Which one (an interior, plate or axis node; never a corner, never a free-surface node)
         is ``cloud.removal_plan``'s choice. The removal is undone for this step if the α-shape
@@ -473,6 +478,8 @@ class NemStepper:
         bits |= cloud.ON_LATERAL * self.on_lateral
         bits |= cloud.ON_PLATE * self.on_plate | cloud.ON_AXIS * self.on_axis
         gone = cloud.removal_plan(self.nodes, self.target, bits, self.scene.nem.remove_length)
+        merged = waiting[(bits[waiting] & (cloud.ON_FREE | cloud.ON_LATERAL)) == 0]
+        gone = np.union1d(gone, merged).astype(np.intp)
         if not len(gone):
             return
         keep = np.ones(n, dtype=bool)
@@ -508,17 +515,21 @@ class NemStepper:
                 retry,
             )
 
-    def _move(self, start: NDArray, dt: float, velocity: NDArray) -> None:
-        """x ← start + dt v; nodes reaching the plate are put on it and stick (``_land``)."""
+    def _move(self, start: NDArray, dt: float, velocity: NDArray) -> NDArray:
+        """x ← start + dt v; nodes reaching the plate are put on it and stick (``_land``).
+
+        Returns the nodes left waiting above the plate (indices).
+        """
         self._check_displacement(dt, velocity)
-        moved = self._land(start, start + dt * velocity)
+        moved, waiting = self._land(start, start + dt * velocity)
         moved[self.on_axis, 0] = 0.0  # v_r = 0 on the axis is exact; remove round-off drift
         try:
             self.nodes = validate_meridian_nodes(moved)
         except InputError as exc:  # a node crossed the axis, or a position is not finite
             raise BlowUp(f"node position: {exc}") from exc
+        return waiting
 
-    def _land(self, start: NDArray, moved: NDArray) -> NDArray:
+    def _land(self, start: NDArray, moved: NDArray) -> tuple[NDArray, NDArray]:
         """Plate contact: nodes that reach z <= 0 (or the plate by the boundary rule) land on it.
 
         A landed node is put on z = 0 and is a no-slip plate node from then on (plate nodes stay
@@ -534,7 +545,7 @@ class NemStepper:
         reach = (moved[:, 1] <= 0.0) | on_line(moved[:, 1], 0.0, nearest_distances(moved))
         reach &= ~self.on_plate
         if not reach.any():
-            return moved
+            return moved, np.zeros(0, dtype=np.intp)
         candidates = np.flatnonzero(reach)
         foot = np.column_stack([moved[candidates, 0], np.zeros(len(candidates))])
         limit = CROWD_SPACINGS * self.spacing
@@ -550,7 +561,7 @@ class NemStepper:
         moved[wait, 1] = np.where(height > limit, 0.5 * (height + limit), height)
         self.on_plate = self.on_plate.copy()
         self.on_plate[land] = True
-        return moved
+        return moved, wait
 
 
 def _cloud_record() -> dict:
