@@ -4,6 +4,9 @@
 #                    WORKERS=N: the studies as tasks on N local Dask workers;
 #                    SCHEDULER=tcp://host:8786: on an existing Dask cluster)
 #   make test     — set up, run the fast test suite
+#   make bench    — the scaling benchmark, NEM step and FEM P2–P1 solve, into out/bench/
+#                   (BENCH_SIZES="1000 10000": other node counts; BENCH_1E6=1: add 10⁶ nodes,
+#                    memory-limited in a child process)
 PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
@@ -12,8 +15,10 @@ LOCK   := requirements/lock.txt
 QUICK  ?=
 WORKERS ?=
 SCHEDULER ?=
+BENCH_SIZES ?=
+BENCH_1E6 ?=
 
-.PHONY: install lock test test-latest test-slow verify lint format figures clean
+.PHONY: install lock test test-latest test-slow verify bench lint format figures clean
 
 install: $(STAMP)
 
@@ -55,6 +60,11 @@ verify: $(STAMP)
 	OPENBLAS_NUM_THREADS=1 $(PY) -m verification $(if $(QUICK),--quick,) \
 		$(if $(WORKERS),--workers $(WORKERS),) $(if $(SCHEDULER),--scheduler $(SCHEDULER),)
 	$(PY) -m pytest -m slow
+
+# not part of `make test` or `make verify` (the 10⁵-node size is long); one BLAS thread as verify
+bench: $(STAMP)
+	OPENBLAS_NUM_THREADS=1 $(PY) -m verification.bench_scaling out/bench \
+		$(if $(BENCH_SIZES),--sizes $(BENCH_SIZES),) $(if $(BENCH_1E6),--with-1e6,)
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .

@@ -40,6 +40,29 @@ def peak_memory_gib() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
 
 
+def reset_peak_memory() -> None:
+    """Restart the peak at the present resident size (Linux ≥ 4.0: "5" into clear_refs).
+
+    Then ``peak_memory_gib`` measures the run that follows, the interpreter at rest included.
+    """
+    Path("/proc/self/clear_refs").write_text("5")
+
+
+def limit_address_space(gib: float) -> None:
+    """Cap this process's address space (RLIMIT_AS) at ``gib``: past it, a MemoryError."""
+    limit = int(gib * 2**30)
+    resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+
+
+def memory_failure(exc: MemoryError) -> str:
+    """ "MemoryError in FILE:FUNCTION", the project's innermost frame of the traceback."""
+    frames = [
+        f for f in traceback.extract_tb(exc.__traceback__) if "site-packages" not in f.filename
+    ]
+    where = f"{frames[-1].filename.rsplit('/', 2)[-1]}:{frames[-1].name}" if frames else "?"
+    return f"MemoryError in {where}"
+
+
 def bench(
     nodes: int,
     scene_path: str = "scenes/paper_drop.toml",
@@ -69,6 +92,8 @@ def bench(
                 "solve_cpu_s": stepper.solution.info["solve_cpu_s"],
                 "amg_reused": stepper.solution.info["amg_reused"],
                 "warm_start": stepper.solution.info["warm_start"],
+                "unknowns": stepper.solution.info["n_velocity_dofs"]
+                + stepper.solution.info["n_pressure_dofs"],
             }
         )
         if fresh:  # the same system again, from a cold start with a new hierarchy
@@ -87,6 +112,7 @@ def bench(
         "first_linear_solve_s": first_solve["solve_s"],
         "first_linear_solve_cpu_s": first_solve["solve_cpu_s"],
         "first_iterations": first_solve["linear_iterations"],
+        "unknowns": last["unknowns"],
         "step_s": last["step_s"],
         **{k: last[k] for k in PARTS},
         "linear_method": last["linear_method"],
@@ -106,14 +132,10 @@ def attempt(nodes: int, **options) -> dict:
     try:
         return bench(nodes, **options)
     except MemoryError as exc:
-        frames = [
-            f for f in traceback.extract_tb(exc.__traceback__) if "site-packages" not in f.filename
-        ]
-        where = f"{frames[-1].filename.rsplit('/', 2)[-1]}:{frames[-1].name}" if frames else "?"
         return {
             "nodes": nodes,
             "linear": options.get("linear", "auto"),
-            "failed": f"MemoryError in {where}",
+            "failed": memory_failure(exc),
             "elapsed_s": time.perf_counter() - tic,
             "peak_memory_gib": peak_memory_gib(),
         }
@@ -130,8 +152,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--memory-limit-gib", type=float, help="address-space limit (RLIMIT_AS)")
     args = parser.parse_args(argv)
     if args.memory_limit_gib:
-        limit = int(args.memory_limit_gib * 2**30)
-        resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+        limit_address_space(args.memory_limit_gib)
     rows = []
     for n in args.sizes:
         for linear in args.linear:
