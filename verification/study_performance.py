@@ -1,28 +1,151 @@
-"""Step and solve times at growing sizes: NEM (paper drop) and FEM (flat film), one run.
+"""Performance against the goals of issue 12, then step and solve times at growing sizes.
 
-Shape functions: points per second of Sibson and Laplace (values + both gradients) beside
-scipy's LinearNDInterpolator (values only) on the same points (``verification.bench_interp``).
+Goals (measured here, in this run): Sibson and Laplace values + both gradients on a random cloud
+of 10⁴ nodes, one thread, CPU time (``verification.bench_interp.goal``: located points, and the
+solver's own points with their containing triangle); ``nem run scenes/paper_drop.toml`` end to
+end in a fresh process, first with an empty numba cache (the first run after install, JIT
+compile included) and then warm, and the imports such a run needs; one NEM step at 10⁴ and 10⁵
+nodes (``verification.bench_nem``); the FEM P2–P1 solve at about 10⁵ unknowns on the same
+linear-solver layer (``verification.bench_fem``, ``auto``).
 
-NEM: one time step of the paper drop split into geometry (Delaunay + α-shape), shape functions
-(integration rule: Sibson/Laplace evaluation and SCNI smoothing), assembly and solve.
-FEM: assembly and SuperLU solve per element pair (``verification.bench_fem``).
+Then: Sibson and Laplace beside scipy's LinearNDInterpolator (values only) on jittered grids;
+one NEM step of the paper drop split into geometry (Delaunay + α-shape), shape functions
+(integration rule: Sibson/Laplace evaluation and SCNI smoothing), assembly and solve; FEM
+assembly and solve per element pair.
 """
 
 from __future__ import annotations
 
 import os
+import subprocess
 import sys
+import tempfile
+import time
 
 from verification import bench_fem, bench_interp, bench_nem
-from verification.report import Report
+from verification.report import REPO, Report
 
-GOALS_S = {1000: 0.1, 10000: 1.5, 100000: 20.0}  # issue 4: time per step goals
+# issue 12's goals: points per CPU second (one thread), seconds otherwise
+GOALS = {
+    "located": 1e6,
+    "containing": 2e6,
+    "paper_drop_warm_s": 1.0,
+    "imports_s": 0.2,
+    "first_run_s": 10.0,
+    "step_10000_s": 0.3,
+    "step_100000_s": 4.0,
+    "fem_p2p1_100000_solve_s": 3.0,
+}
+# what a NEM run imports before its first step (nem run → scene → stepper → driver)
+IMPORTS = (
+    "import time; t = time.perf_counter(); import nem.cli, nem.driver, nem.solver.stepper; "
+    "print(time.perf_counter() - t)"
+)
+
+
+def _seconds(args: list[str], env: dict) -> tuple[float, str]:
+    """Wall time of a fresh process running ``args`` from the repository, and its stdout."""
+    tic = time.perf_counter()
+    run = subprocess.run(args, cwd=REPO, env=env, capture_output=True, text=True)
+    wall = time.perf_counter() - tic
+    if run.returncode:
+        raise RuntimeError(f"{' '.join(args)} failed:\n{run.stderr[-2000:]}")
+    return wall, run.stdout
+
+
+def end_to_end() -> dict:
+    """``nem run scenes/paper_drop.toml --no-progress`` in fresh processes: the first with an
+    empty numba cache (compile included), then warm (best of two); the imports, warm."""
+    with tempfile.TemporaryDirectory() as tmp:
+        env = {**os.environ, "NUMBA_CACHE_DIR": f"{tmp}/numba"}
+        command = [sys.executable, "-m", "nem", "run", "scenes/paper_drop.toml"]
+        command += ["--no-progress", "--out", f"{tmp}/run"]
+        first, _ = _seconds(command, env)
+        warm = min(_seconds(command, env)[0] for _ in range(2))
+        imports = min(float(_seconds([sys.executable, "-c", IMPORTS], env)[1]) for _ in range(3))
+    return {"first_run_s": first, "paper_drop_warm_s": warm, "imports_s": imports}
+
+
+def _verdict(value: float, goal: float, larger_is_better: bool = False) -> str:
+    met = value >= goal if larger_is_better else value <= goal
+    return "met" if met else "**missed**"
+
+
+def goals(report: Report) -> tuple[dict, dict | None]:
+    """The goal table of issue 12, every figure measured in this run; returns the NEM step
+    rows by size and the FEM P2–P1 row (None in quick mode), which the tables below reuse."""
+    n_points = 20_000
+    print("  goals: natural-neighbour throughput", file=sys.stderr, flush=True)
+    g = bench_interp.goal(10_000, n_points, 2 if report.quick else 3)
+    print("  goals: paper drop end to end", file=sys.stderr, flush=True)
+    e2e = end_to_end()
+    sizes = (10_000,) if report.quick else (10_000, 100_000)
+    steps = {}
+    for n in sizes:
+        print(f"  goals: NEM step at {n} nodes", file=sys.stderr, flush=True)
+        steps[n] = bench_nem.bench(n)
+    fem = None
+    if not report.quick:
+        print("  goals: FEM P2–P1 at 1e5 unknowns", file=sys.stderr, flush=True)
+        fem = bench_fem.bench("fem-p2p1", 1e5, "auto")
+    rows = []
+    for row in ("located", "containing"):
+        for family in bench_interp.FAMILIES:
+            rate = g[row]["points_per_s"][f"{family}_1t"]["per_cpu_s"]
+            report.figure(f"performance.goal.{row}.{family}_points_per_cpu_s", rate)
+            rows.append(
+                [
+                    f"{family}, {row} ({g[row]['points']} points, 10⁴-node random cloud)",
+                    f"{rate:.3g} pts/s",
+                    f"≥ {GOALS[row]:.0e} pts/s",
+                    _verdict(rate, GOALS[row], larger_is_better=True),
+                ]
+            )
+    for key, what in (
+        ("paper_drop_warm_s", "`nem run scenes/paper_drop.toml --no-progress`, warm"),
+        ("imports_s", "its imports (nem.cli, driver, stepper), warm"),
+        ("first_run_s", "its first run, empty numba cache (compile included)"),
+    ):
+        report.figure(f"performance.goal.{key}", e2e[key])
+        value = e2e[key]
+        rows.append([what, f"{value:.3g} s", f"≤ {GOALS[key]:g} s", _verdict(value, GOALS[key])])
+    for n, r in steps.items():
+        key = f"step_{n}_s"
+        report.figure(f"performance.goal.{key}", r["step_s"])
+        rows.append(
+            [
+                f"NEM step, {r['nodes']} nodes ({r['linear_method']}, "
+                f"{r['linear_iterations']} iterations)",
+                f"{r['step_s']:.3g} s",
+                f"≤ {GOALS[key]:g} s",
+                _verdict(r["step_s"], GOALS[key]),
+            ]
+        )
+    if fem is not None:
+        key = "fem_p2p1_100000_solve_s"
+        report.figure(f"performance.goal.{key}", fem["solve_s"])
+        rows.append(
+            [
+                f"FEM P2–P1 solve, {fem['unknowns']} unknowns ({fem['linear_method']}, "
+                f"{fem['linear_iterations']} iterations)",
+                f"{fem['solve_s']:.3g} s",
+                f"≤ {GOALS[key]:g} s",
+                _verdict(fem["solve_s"], GOALS[key]),
+            ]
+        )
+    report.text(
+        f"Goals of issue 12, measured in this run on {os.cpu_count()} cores (one BLAS thread, "
+        "numba at one thread for the throughput rows; the 10⁶-node step is `make bench "
+        "BENCH_1E6=1`, outside `make verify`):"
+    )
+    report.table(["figure", "measured", "goal", "verdict"], rows)
+    return steps, fem
 
 
 def run(report: Report) -> None:
-    nem_sizes = [1000, 4000] if report.quick else [1000, 10000]
     fem_targets = [1e3, 1e4] if report.quick else [1e3, 1e4, 1e5]
     report.section("Performance: time per step and per solve")
+    steps, fem_goal = goals(report)
     report.text(
         f"Measured in this run on {os.cpu_count()} cores. NEM: one step of the paper drop "
         "(scenes/paper_drop.toml with `geometry.nodes` set). FEM: one flat-film solve."
@@ -54,44 +177,40 @@ def run(report: Report) -> None:
         ],
         interp_rows,
     )
-    at_1e4 = [row for row in interp_rows if row[0] >= 8000][:1]
-    if at_1e4:
-        rate = at_1e4[0][1]
-        report.text(
-            f"Target at 10⁴ nodes: 2·10⁵ points/s for values + gradients; measured "
-            f"{rate:.3g} ({'met' if rate >= 2e5 else 'missed'})."
-        )
     rows = []
-    for n in nem_sizes:
-        print(f"  bench_nem {n} nodes", file=sys.stderr, flush=True)
-        r = bench_nem.bench(n)
+    print("  bench_nem 1000 nodes", file=sys.stderr, flush=True)
+    for n, r in {1000: bench_nem.bench(1000), **steps}.items():
         rows.append(
             [r["nodes"], r["step_s"], r["geometry_s"], r["shape_s"], r["assembly_s"], r["solve_s"]]
         )
         for key in ("step_s", *bench_nem.PARTS):
             report.figure(f"performance.nem.{n}.{key}", r[key])
+    report.text("One NEM step of the paper drop, its parts (the linear method `auto`):")
     report.table(["nodes", "step s", "geometry s", "shape fn s", "assembly s", "solve s"], rows)
-    verdicts = []
-    for (target, goal), row in zip(GOALS_S.items(), rows, strict=False):
-        if row[0] >= 0.8 * target:
-            verdicts.append(
-                f"{row[0]} nodes: {row[1]:.2f} s per step against a goal of {goal} s "
-                f"({'met' if row[1] <= goal else 'missed'}); non-solve work "
-                f"{row[1] - row[5]:.2f} s vs solve {row[5]:.2f} s."
-            )
-    if verdicts:
-        report.text("\n".join(f"- {v}" for v in verdicts))
     _coupling_cost(report)
     fem_rows = []
     for pair in bench_fem.PER_QUAD:
         for target in fem_targets:
             print(f"  bench_fem {pair} {target:.0e}", file=sys.stderr, flush=True)
-            r = bench_fem.bench(pair, target)
-            fem_rows.append([pair, r["unknowns"], r["assembly_s"], r["solve_s"], r["status"]])
+            reuse = fem_goal is not None and (pair, target) == ("fem-p2p1", 1e5)
+            r = fem_goal if reuse else bench_fem.bench(pair, target)
+            fem_rows.append(
+                [
+                    pair,
+                    r["unknowns"],
+                    r["assembly_s"],
+                    r["solve_s"],
+                    f"{r['linear_method']} ({r['linear_iterations']})",
+                    r["status"],
+                ]
+            )
             key = f"performance.{pair.replace('-', '_')}.{int(target)}"
             report.figure(f"{key}.assembly_s", r["assembly_s"])
             report.figure(f"{key}.solve_s", r["solve_s"])
-    report.table(["pair", "unknowns", "assembly s", "solve s", "status"], fem_rows)
+    report.text("FEM flat-film solves per pair (the linear method `auto`; iterations in brackets):")
+    report.table(
+        ["pair", "unknowns", "assembly s", "solve s", "linear (iterations)", "status"], fem_rows
+    )
 
 
 def _coupling_cost(report: Report) -> None:
