@@ -16,7 +16,7 @@ from nem.geometry import (
     nodal_spacing,
     triangulate,
 )
-from nem.geometry.delaunay import signed_areas
+from nem.geometry.delaunay import half_edges, oriented, signed_areas, unique_edges
 from nem.layout import validate_meridian_nodes
 from nem.scene import load_scene
 from nem.solver.stepper import NemStepper
@@ -219,3 +219,19 @@ def test_alpha_that_keeps_nothing_names_the_smallest_alpha():
     for bad in (0.0, -1.0, np.nan, np.inf):
         with pytest.raises(InputError, match="alpha must be a finite number > 0"):
             alpha_shape(nodes, bad)
+
+
+def test_unique_edges_are_the_brute_force_set_with_their_first_half_edge():
+    rng = np.random.default_rng(7)
+    nodes = rng.uniform(size=(200, 2))
+    triangles, _ = oriented(triangulate(nodes))
+    edges, first, inverse = unique_edges(triangles)
+    sides = half_edges(triangles)
+    brute: dict[tuple[int, int], int] = {}
+    for k, (a, b) in enumerate(sides.tolist()):
+        brute.setdefault((min(a, b), max(a, b)), k)  # the first half edge that has it
+    assert [tuple(e) for e in edges.tolist()] == sorted(brute)
+    assert first.tolist() == [brute[tuple(e)] for e in edges.tolist()]
+    assert np.array_equal(edges[inverse], np.sort(sides, axis=1))
+    # Euler on a triangulated disc: E = V + F - 1
+    assert len(edges) == len(nodes) + len(triangles) - 1

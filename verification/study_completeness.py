@@ -28,7 +28,7 @@ import time
 import numpy as np
 
 from nem.geometry import alpha_shape
-from nem.geometry.delaunay import nodal_spacing
+from nem.geometry.delaunay import nodal_spacing, unique_edges
 from nem.interp import laplace, sibson
 from nem.layout import initial_nodes
 from nem.scene import load_scene
@@ -119,8 +119,7 @@ def sample_points(nodes: np.ndarray, triangles: np.ndarray, per_triangle: int, r
     u = 1e-3 + (1.0 - 3e-3) * u
     p0, p1, p2 = (nodes[triangles[:, k]][:, None, :] for k in range(3))
     inside = p0 + u[..., :1] * (p1 - p0) + u[..., 1:] * (p2 - p0)
-    edges = np.sort(triangles[:, [[0, 1], [1, 2], [2, 0]]].reshape(-1, 2), axis=1)
-    edges = np.unique(edges, axis=0)
+    edges = unique_edges(triangles)[0]
     mid = 0.5 * (nodes[edges[:, 0]] + nodes[edges[:, 1]])
     return inside.reshape(-1, 2), mid
 

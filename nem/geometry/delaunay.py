@@ -195,3 +195,38 @@ def circumcircles(nodes: np.ndarray, triangles: np.ndarray) -> tuple[np.ndarray,
     ur = (c[:, 1] * bb - b[:, 1] * cc) / d
     uz = (b[:, 0] * cc - c[:, 0] * bb) / d
     return x0 + np.column_stack([ur, uz]), ur * ur + uz * uz
+
+
+def half_edges(triangles: np.ndarray) -> np.ndarray:
+    """The 3m directed edges (x0, x1), (x1, x2), (x2, x0) of triangles (m, 3), in that block order.
+
+    Row ``k m + t`` is side k of triangle t; on counter-clockwise triangles the triangle lies to
+    the left of each.
+    """
+    t = np.asarray(triangles)
+    return np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
+
+
+def unique_edges(triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Undirected edges of triangles (m, 3), each once, with where they come from.
+
+    Each edge (i, j), i < j, is encoded as the integer i N + j (N the number of node indices),
+    so one 1-D sort finds them: the order is lexicographic in (i, j), as ``np.unique(axis=0)``
+    would give, at a fraction of its cost.
+
+    Returns
+    -------
+    edges : numpy.ndarray, shape (e, 2)
+        Sorted ends i < j, rows in lexicographic order.
+    first : numpy.ndarray, shape (e,)
+        Row of :func:`half_edges` where each edge first occurs; its triangle is ``first % m``.
+    inverse : numpy.ndarray, shape (3m,)
+        The edge of each half edge: ``edges[inverse] == sort(half_edges, axis=1)``.
+    """
+    t = np.asarray(triangles)
+    sides = np.sort(half_edges(t), axis=1).astype(np.int64)
+    size = np.int64(sides.max()) + 1 if len(sides) else np.int64(1)
+    key, first, inverse = np.unique(
+        sides[:, 0] * size + sides[:, 1], return_index=True, return_inverse=True
+    )
+    return np.column_stack([key // size, key % size]), first, inverse.ravel()

@@ -34,7 +34,7 @@ from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
 from nem.geometry.alpha_shape import FREE, ON_AXIS, ON_FREE, ON_PLATE, AlphaShape
-from nem.geometry.delaunay import signed_areas
+from nem.geometry.delaunay import signed_areas, unique_edges
 
 __all__ = ["ON_AXIS", "ON_FREE", "ON_LATERAL", "ON_PLATE", "SPACINGS", "SpacingRule"]
 
@@ -51,11 +51,8 @@ ON_LATERAL = 8
 
 def material_edges(triangles: NDArray) -> tuple[NDArray, NDArray]:
     """Unique edges (e, 2) of triangles (m, 3), sorted ends, and one triangle holding each."""
-    t = np.asarray(triangles)
-    edges = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
-    owner = np.tile(np.arange(len(t)), 3)
-    edges, first = np.unique(np.sort(edges, axis=1), axis=0, return_index=True)
-    return edges, owner[first]
+    edges, first, _ = unique_edges(triangles)
+    return edges, first % len(np.asarray(triangles))
 
 
 def metric_length(nodes: NDArray, i: NDArray, j: NDArray, spacing: NDArray) -> NDArray:

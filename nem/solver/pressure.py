@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from nem.geometry.delaunay import signed_areas
+from nem.geometry.delaunay import half_edges, signed_areas, unique_edges
 from nem.solver.assembly import divergence_operator
 from nem.solver.integration import IntegrationRule, ShapeFunction
 from nem.solver.quadrature import segment_rule
@@ -60,11 +60,9 @@ def _node_divergence(rule: IntegrationRule) -> sp.csr_matrix:
 def _triangle_divergence(domain, shape: ShapeFunction, points_per_edge: int = 2) -> sp.csr_matrix:
     nodes, tri = domain.nodes, domain.triangles
     m = len(tri)
-    edges = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])  # ccw: domain left
+    edges = half_edges(tri)  # ccw: domain left
     owner = np.tile(np.arange(m), 3)
-    key = np.sort(edges, axis=1)
-    uniq, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
-    inverse = inverse.ravel()
+    uniq, first, inverse = unique_edges(tri)
     # evaluate each geometric edge once, in the orientation of its first triangle
     p0, p1 = nodes[edges[first, 0]], nodes[edges[first, 1]]
     xi, wxi = segment_rule(points_per_edge)

@@ -21,7 +21,7 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from nem.errors import BlowUp
-from nem.geometry.delaunay import triangle_volumes
+from nem.geometry.delaunay import triangle_volumes, unique_edges
 from nem.linalg import (
     DIRECT_RESIDUAL_TOL,
     LinearSolver,
@@ -207,10 +207,7 @@ def pressure_jump_matrix(domain, weight: float) -> sp.csr_matrix:
     constant pressure, so the patch test still passes exactly.
     """
     tri, x = domain.triangles, domain.nodes
-    edges = np.unique(
-        np.sort(np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]]), 1), axis=0
-    )
-    i, j = edges.T
+    i, j = unique_edges(tri)[0].T
     w = weight * np.sum((x[i] - x[j]) ** 2, axis=1) * 0.5 * (x[i, 0] + x[j, 0])
     n = len(x)
     lap = sp.csr_matrix(

@@ -9,6 +9,7 @@ import numpy as np
 
 from nem.errors import InputError
 from nem.geometry import ON_FREE, alpha_shape
+from nem.geometry.delaunay import unique_edges
 from verification.study_paper_figures import series_files
 
 MM = 1e3  # metres to millimetres
@@ -95,10 +96,8 @@ def plot_free_surface(report, plt, out_dir: Path, times) -> None:
 
 def _free_edges(triangles: np.ndarray, boundary: np.ndarray) -> np.ndarray:
     """Boundary edges of the triangulation whose two nodes carry the free-surface bit."""
-    sides = [triangles[:, [0, 1]], triangles[:, [1, 2]], triangles[:, [2, 0]]]
-    edges = np.sort(np.concatenate(sides), axis=1)
-    unique, count = np.unique(edges, axis=0, return_counts=True)
-    outer = unique[count == 1]
+    edges, _, inverse = unique_edges(triangles)
+    outer = edges[np.bincount(inverse, minlength=len(edges)) == 1]
     return outer[((boundary[outer] & ON_FREE) > 0).all(axis=1)]
 
 
