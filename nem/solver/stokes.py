@@ -201,10 +201,10 @@ def _lumped_pressure_mass(kind: str, rule: IntegrationRule, domain) -> NDArray:
 def pressure_jump_matrix(domain, weight: float) -> sp.csr_matrix:
     """Σ_e weight |e|² r_e (e_I − e_J)(e_I − e_J)ᵀ over the edges of the kept triangles.
 
-    The interior-penalty pressure stabilisation of Burman & Hansbo (2006, CMAME 195:2881,
-    doi:10.1016/j.cma.2005.05.009) for pressures carried by the nodes: it damps the node-to-node
-    pressure (and velocity) oscillations that one pressure per node allows, and vanishes on a
-    constant pressure, so the patch test still passes exactly.
+    The interior-penalty pressure stabilisation of Burman & Hansbo (CMAME 195 (2006) 2393-2410,
+    https://doi.org/10.1016/j.cma.2005.05.009) for pressures carried by the nodes: it damps the
+    node-to-node pressure (and velocity) oscillations that one pressure per node allows, and
+    vanishes on a constant pressure, so the patch test still passes exactly.
     """
     tri, x = domain.triangles, domain.nodes
     i, j = unique_edges(tri)[0].T
