@@ -33,7 +33,7 @@ from skfem import (
 
 from fem_baseline import forms
 from fem_baseline.pairs import Pair, get_pair
-from fem_baseline.quality import signed_areas
+from nem.geometry.delaunay import area_average_to_nodes
 from nem.linalg import LinearSolver, SaddlePoint, SingularSystem, krylov_tolerance
 from nem.physics import constitutive
 
@@ -111,16 +111,9 @@ class StokesSolution:
 
     def pressure_at_vertices(self) -> NDArray[np.float64]:
         """Pressure at the vertices, shape (n,); P0 pressures are area-averaged to the vertices."""
-        mesh = self.mesh
         if not self.pair.discontinuous_pressure:
             return self.p[self.pressure_basis.nodal_dofs[0]]
-        area = np.abs(signed_areas(mesh.p, mesh.t))
-        num = np.zeros(mesh.nvertices)
-        den = np.zeros(mesh.nvertices)
-        for k in range(3):
-            np.add.at(num, mesh.t[k], area * self.p)
-            np.add.at(den, mesh.t[k], area)
-        return num / den
+        return area_average_to_nodes(self.mesh.p.T, self.mesh.t.T) @ self.p
 
     def velocity_gradient_at_vertices(self) -> NDArray[np.float64]:
         """(∂u_r/∂r, ∂u_r/∂z, ∂u_z/∂r, ∂u_z/∂z) at the vertices, shape (n, 4).

@@ -16,7 +16,13 @@ from nem.geometry import (
     nodal_spacing,
     triangulate,
 )
-from nem.geometry.delaunay import half_edges, oriented, signed_areas, unique_edges
+from nem.geometry.delaunay import (
+    area_average_to_nodes,
+    half_edges,
+    oriented,
+    signed_areas,
+    unique_edges,
+)
 from nem.layout import validate_meridian_nodes
 from nem.scene import load_scene
 from nem.solver.stepper import NemStepper
@@ -235,3 +241,19 @@ def test_unique_edges_are_the_brute_force_set_with_their_first_half_edge():
     assert np.array_equal(edges[inverse], np.sort(sides, axis=1))
     # Euler on a triangulated disc: E = V + F - 1
     assert len(edges) == len(nodes) + len(triangles) - 1
+
+
+def test_area_average_to_nodes_is_the_area_weighted_mean_of_the_touching_triangles():
+    rng = np.random.default_rng(3)
+    nodes = np.vstack([rng.uniform(size=(40, 2)), [[5.0, 5.0]]])  # the last node: in no triangle
+    triangles, _ = oriented(triangulate(nodes[:-1]))
+    q = rng.normal(size=len(triangles))
+    area = np.abs(signed_areas(nodes, triangles))
+    expected = np.zeros(len(nodes))
+    for i in range(len(nodes) - 1):
+        touching = (triangles == i).any(axis=1)
+        expected[i] = np.sum(area[touching] * q[touching]) / np.sum(area[touching])
+    got = area_average_to_nodes(nodes, triangles) @ q
+    # the same sums in another order: equal to a few ulps of the values
+    np.testing.assert_allclose(got, expected, rtol=1e-13, atol=1e-15)
+    assert got[-1] == 0.0

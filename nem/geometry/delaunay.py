@@ -11,6 +11,7 @@ half-plane of a spin-coating scene) is the solver state's check, not this module
 from __future__ import annotations
 
 import numpy as np
+import scipy.sparse as sp
 from scipy.spatial import Delaunay, QhullError, cKDTree
 
 from nem.errors import InputError
@@ -230,3 +231,19 @@ def unique_edges(triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndar
         sides[:, 0] * size + sides[:, 1], return_index=True, return_inverse=True
     )
     return np.column_stack([key // size, key % size]), first, inverse.ravel()
+
+
+def area_average_to_nodes(nodes: np.ndarray, triangles: np.ndarray) -> sp.csr_matrix:
+    """Area-weighted average of per-triangle values at the nodes, as a matrix (n × m).
+
+    (M q)_I = Σ_{T ∋ I} |T| q_T / Σ_{T ∋ I} |T|: how a P0 (one value per triangle) field is
+    reported at the vertices. A node in no triangle gets 0.
+    """
+    area = np.abs(signed_areas(nodes, triangles))
+    m = sp.csr_matrix(
+        (np.repeat(area, 3), (triangles.ravel(), np.repeat(np.arange(len(triangles)), 3))),
+        shape=(len(nodes), len(triangles)),
+    )
+    total = np.asarray(m.sum(axis=1)).ravel()
+    total[total == 0.0] = 1.0  # orphan node: no triangle, its average reported as 0
+    return (sp.diags(1.0 / total) @ m).tocsr()

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from nem.geometry.delaunay import half_edges, signed_areas, unique_edges
+from nem.geometry.delaunay import area_average_to_nodes, half_edges, unique_edges
 from nem.solver.assembly import divergence_operator
 from nem.solver.integration import IntegrationRule, ShapeFunction
 from nem.solver.quadrature import segment_rule
@@ -25,7 +25,8 @@ def divergence_matrix(kind: str, rule: IntegrationRule, domain, shape: ShapeFunc
     if kind == "node":
         return _node_divergence(rule), sp.identity(len(domain.nodes), format="csr")
     if kind == "triangle":
-        return _triangle_divergence(domain, shape), _triangle_to_nodes(domain)
+        to_nodes = area_average_to_nodes(domain.nodes, domain.triangles)
+        return _triangle_divergence(domain, shape), to_nodes
     raise ValueError(f"pressure = {kind!r} is not known: choose one of {PRESSURES}")
 
 
@@ -84,16 +85,3 @@ def _triangle_divergence(domain, shape: ShapeFunction, points_per_edge: int = 2)
         flux = sp.csr_matrix((val, (rows, cols)), shape=(m, len(uniq) * g)) @ phi
         out.append(flux)
     return sp.hstack(out, format="csr")
-
-
-def _triangle_to_nodes(domain) -> sp.csr_matrix:
-    """Area-weighted average of the triangle pressures around each node."""
-    nodes, tri = domain.nodes, domain.triangles
-    area = np.abs(signed_areas(nodes, tri))
-    m = sp.csr_matrix(
-        (np.repeat(area, 3), (tri.ravel(), np.repeat(np.arange(len(tri)), 3))),
-        shape=(len(nodes), len(tri)),
-    )
-    total = np.asarray(m.sum(axis=1)).ravel()
-    total[total == 0.0] = 1.0  # orphan node: no triangle, pressure reported as 0
-    return (sp.diags(1.0 / total) @ m).tocsr()
