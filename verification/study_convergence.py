@@ -31,6 +31,7 @@ import numpy as np
 from nem import exact as nem_exact
 from nem.exact import ExactSolution
 from verification import norms
+from verification.fits import loglog_slope
 from verification.methods import METHODS, Problem, solve
 
 BC = {"plate": "dirichlet", "axis": "symmetry", "top": "traction", "lateral": "traction"}
@@ -112,10 +113,10 @@ def case(name: str, method: str, nz: int) -> dict:
 
 def slope(h, err) -> float:
     """Least-squares slope of log(err) against log(h); nan if any error is not positive."""
-    h, err = np.asarray(h, float), np.asarray(err, float)
-    if len(h) < 2 or not np.all(np.isfinite(err)) or np.any(err <= 0):
+    err = np.asarray(err, float)
+    if len(err) < 2 or not np.all(np.isfinite(err)) or np.any(err <= 0):
         return float("nan")
-    return float(np.polyfit(np.log(h), np.log(err), 1)[0])
+    return loglog_slope(h, err)
 
 
 def rates(name: str, method: str, nz_list) -> dict:

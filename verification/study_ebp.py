@@ -27,6 +27,7 @@ from nem import exact as nem_exact
 from nem.driver import run as run_scene
 from nem.scene import load_scene
 from nem.solvers import make_stepper
+from verification.fits import loglog_slope
 from verification.methods import METHODS
 
 SCENES = Path(__file__).resolve().parents[1] / "scenes"
@@ -263,12 +264,7 @@ def run(report) -> None:
     for m in dmethods:
         report.figure(f"ebp.drop.{m}.rel_error", drop[(m, thin)]["rel_error"])
         gaps = [drop[(m, q)]["rel_error"] for q in ratios]
-        ok = np.isfinite(gaps) & (np.asarray(gaps) > 0)
-        s = (
-            float(np.polyfit(np.log(np.asarray(ratios)[ok]), np.log(np.asarray(gaps)[ok]), 1)[0])
-            if ok.sum() >= 2
-            else float("nan")
-        )
+        s = loglog_slope(ratios, gaps)  # gaps are |relative errors|: NaN or 0 ones are left out
         report.figure(f"ebp.drop.{m}.gap_slope", s)
         lines.append(
             f"- {m}: gap {', '.join(f'{g:.2e}' for g in gaps)} at H/w = "

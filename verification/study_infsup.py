@@ -16,6 +16,7 @@ import time
 
 import numpy as np
 
+from verification.fits import loglog_slope
 from verification.infsup import CASES, ZERO_EIGENVALUE, unit_square
 
 ALIASES: dict[str, tuple[str, ...]] = {}
@@ -38,13 +39,6 @@ BOUNDED_SLOPE = 0.15
 # a β_h on a coarser mesh below this fraction of the finest one: the levels disagree (regular grids
 # put NEM node pressures on a parity-dependent near-spurious mode), so no trend is claimed
 DIP = 0.2
-
-
-def _slope(h: np.ndarray, beta: np.ndarray) -> float:
-    ok = beta > 0
-    if ok.sum() < 2:
-        return float("nan")
-    return float(np.polyfit(np.log(h[ok]), np.log(beta[ok]), 1)[0])
 
 
 def run(report) -> None:
@@ -114,7 +108,7 @@ has no spurious mode on the finest mesh, and no coarser mesh has β_h below {DIP
             res = results[case, variant]
             beta = np.array([r.beta for r in res])
             entry[prefix + "min_beta"] = float(beta[-1])
-            entry[prefix + "beta_rate"] = _slope(h, beta)
+            entry[prefix + "beta_rate"] = loglog_slope(h, beta)
             entry[prefix + "spurious_modes"] = int(res[-1].n_spurious)
             entry[prefix + "worst_beta"] = float(beta.min())
         for name in ALIASES.get(case, (case,)):

@@ -182,6 +182,11 @@ def circumcircles(nodes: np.ndarray, triangles: np.ndarray) -> tuple[np.ndarray,
     Computed relative to the first vertex (x1 - x0 = b, x2 - x0 = c):
     c_T - x0 = (|b|² c⊥ - |c|² b⊥) / (2 b × c) with v⊥ = (-v_z, v_r) rotated by +90°.
 
+    The interpolation kernels have their own compiled ``nem.interp._cavity.circumcircles``: it
+    runs inside numba, takes the vertex opposite the longest edge (accurate for slivers) and
+    keeps c_T − x_0 for offsets relative to the evaluation point; the α-shape's radii here come
+    from vertex 0, and switching either would move α-shape and coordinate values by round-off.
+
     Returns
     -------
     centres : numpy.ndarray, shape (m, 2)

@@ -64,6 +64,8 @@ def circumcircles(nodes, triangles, circles):
 
     c_T − x_0 comes from :func:`circumcentre` (short edges); c_T − x for a point x is then
     (x_0 − x) + (c_T − x_0), accurate to the size of the cavity rather than of the coordinates.
+    (Not ``nem.geometry.delaunay.circumcircles``, the α-shape's numpy version: this one is
+    compiled for the kernels and uses the short edges, so their values differ by round-off.)
     """
     for t in range(len(triangles)):
         a, b, c = triangles[t, 0], triangles[t, 1], triangles[t, 2]
