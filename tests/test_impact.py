@@ -11,7 +11,8 @@ from nem.cli import main
 from nem.driver import run
 from nem.layout import initial_nodes, spacing
 from nem.scene import SceneError, load_scene
-from nem.solver.stepper import CROWD_SPACINGS, NemStepper
+from nem.solver.contact import CROWD_SPACINGS, land
+from nem.solver.stepper import NemStepper
 from nem.solvers import make_stepper
 
 IMPACT = load_scene("scenes/drop_impact.toml")
@@ -124,10 +125,10 @@ def test_does_a_node_that_would_crowd_a_plate_node_wait_above_it():
     start = stepper.nodes.copy()
     moved = start.copy()
     moved[above, 1] = -1e-6  # would land on the lowest node's spot
-    out = stepper._land(start, moved)
+    out, on_plate = land(start, moved, stepper.on_plate, stepper.spacing)
     limit = CROWD_SPACINGS * stepper.spacing
     assert limit < start[above, 1]  # the node starts higher than the limit: it stops there
-    assert not stepper.on_plate[above] and out[above, 1] == limit
+    assert not on_plate[above] and out[above, 1] == limit
 
 
 def test_does_the_fem_baseline_carry_inertia_and_land_vertices_on_the_plate():

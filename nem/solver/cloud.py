@@ -47,6 +47,9 @@ SPACINGS = ("local", "initial")
 NODE_BUDGET = 1.0
 #: Node flag bit of a lateral-side node (beside ``nem.geometry.alpha_shape``'s plate, axis, free).
 ON_LATERAL = 8
+#: Without removal, a midpoint closer than this many spacings to a node is not inserted (a
+#: non-Gabriel Delaunay edge: its midpoint sits next to a node already there).
+MIN_INSERT_SPACING = 0.25
 
 
 def material_edges(triangles: NDArray) -> tuple[NDArray, NDArray]:

@@ -21,21 +21,19 @@ import time
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial import cKDTree
 
 from nem import exact
 from nem.errors import BlowUp, InputError, StepRejected
-from nem.geometry import alpha_shape
-from nem.geometry.alpha_shape import AlphaShape
 from nem.geometry.boundary import nearest_distances, on_line, plate_and_axis
 from nem.geometry.delaunay import nodal_spacing, triangle_volumes
-from nem.interp import sibson
 from nem.io import Snapshot, header_for
 from nem.layout import initial_nodes, validate_meridian_nodes
 from nem.linalg import LINEAR_RECORD, NO_SOLVE_RECORD, LinearSolver
 from nem.physics import kinematics, orientation
 from nem.scene import Scene
 from nem.solver import cloud, inertia
+from nem.solver.cloud_edits import CloudEdits, cloud_record
+from nem.solver.contact import land
 from nem.solver.integration import node_gradients, scni_rule
 from nem.solver.problem import (
     SHAPE_FUNCTIONS,
@@ -73,21 +71,13 @@ STATE = (
     "cloud_record",
     "history",
 )
-# Per-node arrays that insertion extends and removal thins (and the carried velocities).
-NODE_ARRAYS = ("nodes", "inside", "a", "layers", "target", "on_plate", "on_axis", "on_lateral")
-# A removal that changes the fluid volume by more than this fraction is undone: removing an
-# interior, plate or axis node changes nothing unless the α-shape drops a triangle.
-REMOVAL_VOLUME_RTOL = 1e-4
-# Without removal, a midpoint closer than this many spacings to a node is not inserted (a
-# non-Gabriel Delaunay edge: its midpoint sits next to a node already there).
-MIN_INSERT_SPACING = 0.25
-# A node landing on the plate closer than this many initial spacings to a node already there
-# would nearly coincide with it (the same as node insertion's crowding limit).
-CROWD_SPACINGS = MIN_INSERT_SPACING
 
 
-class NemStepper:
-    """One NEM discretisation of one scene (driver protocol: see ``nem.driver``)."""
+class NemStepper(CloudEdits):
+    """One NEM discretisation of one scene (driver protocol: see ``nem.driver``).
+
+    Node insertion and removal come from ``CloudEdits`` (``nem.solver.cloud_edits``).
+    """
 
     def __init__(self, scene: Scene, *, solver: str = "nem", nodes: NDArray | None = None):
         self.scene = scene
@@ -121,7 +111,7 @@ class NemStepper:
         self.history: inertia.VelocityHistory | None = None
         self.timings: dict[str, float] = {}
         self.linear = LinearSolver(scene.solver.linear)  # warm start and AMG reuse across steps
-        self.cloud_record = _cloud_record()
+        self.cloud_record = cloud_record()
         self._gradient: tuple[StokesSolution, NDArray] | None = None
 
     # -- driver protocol -------------------------------------------------------------------
@@ -269,7 +259,7 @@ class NemStepper:
         self._move(start, dt, self.solution.velocity)
         # the fluid volume the move alone gives: the last domain's triangles, carried
         moved = 2.0 * np.pi * float(np.sum(triangle_volumes(self.nodes, start_domain.triangles)))
-        self.cloud_record = _cloud_record()
+        self.cloud_record = cloud_record()
         if self.scene.nem.split_length > 0.0:
             self._split_long_edges(start, start_domain)
         if self.scene.nem.remove_length > 0.0:
@@ -282,22 +272,6 @@ class NemStepper:
             "volume_moved": moved - start_domain.volume,
             "volume_remeshed": self.domain.volume - moved - self.cloud_record["volume_removed"],
         }
-
-    def _alpha_shape(
-        self, nodes: NDArray, target: NDArray, inside: NDArray | None = None
-    ) -> AlphaShape:
-        """α-shape of ``nodes`` against their target spacing; BlowUp if the film tore."""
-        try:
-            domain = alpha_shape(nodes, self.scene.nem.alpha, spacing=target, inside=inside)
-        except InputError as exc:
-            raise BlowUp(f"α-shape failed: {exc}") from exc
-        if len(domain.orphans):
-            raise BlowUp(
-                f"α-shape left {len(domain.orphans)} node(s) outside the fluid "
-                f"(first: {int(domain.orphans[0])}); "
-                f"the film tore at α = {self.scene.nem.alpha}"
-            )
-        return domain
 
     def _initial_state(self) -> StokesSolution:
         """Step 0 of an inertial run: the scene's uniform velocity, zero on the plate nodes.
@@ -391,112 +365,6 @@ class NemStepper:
             linear=self.linear,
         )
 
-    def _split_long_edges(self, start: NDArray, start_domain: AlphaShape) -> None:
-        """Insert a node at the midpoint of every material edge stretched too far.
-
-        The edges are those of the last step's α-shape triangles, carried by the moving nodes
-        (a midpoint lies in the fluid), measured in local target spacings. Lagrangian nodes
-        spread radially while the film thins; without new nodes the stretched triangles outgrow
-        α and the film tears (PFEM practice, DESIGN §3). A new node takes a, the layer count and
-        the target spacing by Sibson interpolation at the material point it is, on the domain
-        the step started from (a convex combination: a stays symmetric, of unit trace and
-        positive semi-definite), its carried velocities (inertia) the same way, and the boundary
-        flags its two ends share.
-        """
-        o = self.scene.nem
-        crowd = o.remove_length if o.remove_length > 0.0 else MIN_INSERT_SPACING
-        plan = cloud.split_plan(
-            start_domain.triangles, self.nodes, self.target, o.split_length, crowd
-        )
-        i, j = plan.i, plan.j
-        if not len(i):
-            return
-        try:
-            weights = sibson(
-                start, 0.5 * (start[i] + start[j]), start_domain, containing=plan.owner
-            ).values
-        except InputError as exc:
-            raise BlowUp(f"interpolation onto new nodes failed: {exc}") from exc
-        n = len(self.nodes)
-        self.nodes = np.concatenate([self.nodes, 0.5 * (self.nodes[i] + self.nodes[j])])
-        self.a = np.concatenate([self.a, (weights @ self.a.reshape(n, 9)).reshape(-1, 3, 3)])
-        self.layers = np.concatenate([self.layers, weights @ self.layers])
-        self.target = np.concatenate([self.target, weights @ self.target])
-        if self.history is not None:
-            self.history = self.history.appended(weights)
-        for flag in ("on_plate", "on_axis", "on_lateral", "inside"):
-            mask = getattr(self, flag)
-            if mask is not None:
-                setattr(self, flag, np.concatenate([mask, mask[i] & mask[j]]))
-        if self.inside is not None:
-            self._drop_tearing_surface_nodes(n)
-        self.cloud_record = {**self.cloud_record, "n_inserted": len(self.nodes) - n}
-
-    def _drop_tearing_surface_nodes(self, n: int) -> None:
-        """Undo the new nodes on free-surface edges (from index ``n`` on) if the α-shape of the
-        enlarged cloud leaves a node out: a midpoint on the surface changes the Delaunay
-        triangles of its neighbours, and a surface node may lose all of them (seen at the rim of
-        a 300-node drop at t = 8 s). New nodes inside the fluid keep their triangles anyway.
-        """
-        domain = alpha_shape(
-            self.nodes, self.scene.nem.alpha, spacing=self.target, inside=self.inside
-        )
-        if not len(domain.orphans):
-            return
-        keep = np.ones(len(self.nodes), dtype=bool)
-        keep[n:] = self.inside[n:]
-        self._keep_nodes(keep)
-
-    def _keep_nodes(self, keep: NDArray) -> None:
-        """Thin every per-node array (and the carried velocities) to the nodes in ``keep``."""
-        for name in NODE_ARRAYS:
-            if getattr(self, name) is not None:
-                setattr(self, name, getattr(self, name)[keep])
-        if self.history is not None:
-            self.history = self.history.kept(keep)
-
-    def _remove_crowded(self, start_domain: AlphaShape) -> None:
-        """Remove one node of each pair closer than ``nem.remove_length`` local spacings.
-
-        Which one (an interior, plate or axis node; never a corner, never a free-surface node)
-        is ``cloud.removal_plan``'s choice. The removal is undone for this step if the α-shape
-        of the thinned cloud leaves a node out, opens a hole (more free edges) or changes the
-        fluid volume by more than REMOVAL_VOLUME_RTOL; its volume change is recorded. (The
-        cloud before the removal may itself leave a crowded node out: that is what it cures.)
-        """
-        n = len(self.nodes)
-        # boundary bits: the last domain's for the old nodes, the masks for the new ones (a
-        # new node on the free surface is not known to be there yet: it is kept as interior
-        # only if its partner is interior too, see removal_plan)
-        bits = np.zeros(n, dtype=np.int64)
-        bits[: len(start_domain.nodes)] = start_domain.node_flags
-        bits |= cloud.ON_LATERAL * self.on_lateral
-        bits |= cloud.ON_PLATE * self.on_plate | cloud.ON_AXIS * self.on_axis
-        gone = cloud.removal_plan(self.nodes, self.target, bits, self.scene.nem.remove_length)
-        if not len(gone):
-            return
-        keep = np.ones(n, dtype=bool)
-        keep[gone] = False
-        inside = self.inside
-        before = alpha_shape(self.nodes, self.scene.nem.alpha, spacing=self.target, inside=inside)
-        try:
-            after = self._alpha_shape(
-                self.nodes[keep], self.target[keep], None if inside is None else inside[keep]
-            )
-        except BlowUp:
-            return  # it would tear the film: keep the crowded nodes this step
-        change = after.volume - before.volume
-        if abs(change) > REMOVAL_VOLUME_RTOL * before.volume or cloud.free_edge_count(
-            after
-        ) > cloud.free_edge_count(before):
-            return
-        self._keep_nodes(keep)
-        self.cloud_record = {
-            **self.cloud_record,
-            "n_removed": len(gone),
-            "volume_removed": float(change),
-        }
-
     def _check_displacement(self, dt: float, velocity: NDArray) -> None:
         """Refuse (StepRejected) a move of ``dt`` beyond MAX_STEP_SPACINGS local spacings."""
         jump = dt * float(np.max(travel(velocity, self.target)))
@@ -509,57 +377,11 @@ class NemStepper:
             )
 
     def _move(self, start: NDArray, dt: float, velocity: NDArray) -> None:
-        """x ← start + dt v; nodes reaching the plate are put on it and stick (``_land``)."""
+        """x ← start + dt v; nodes reaching the plate are put on it and stick (``contact.land``)."""
         self._check_displacement(dt, velocity)
-        moved = self._land(start, start + dt * velocity)
+        moved, self.on_plate = land(start, start + dt * velocity, self.on_plate, self.spacing)
         moved[self.on_axis, 0] = 0.0  # v_r = 0 on the axis is exact; remove round-off drift
         try:
             self.nodes = validate_meridian_nodes(moved)
         except InputError as exc:  # a node crossed the axis, or a position is not finite
             raise BlowUp(f"node position: {exc}") from exc
-
-    def _land(self, start: NDArray, moved: NDArray) -> NDArray:
-        """Plate contact: nodes that reach z <= 0 (or the plate by the boundary rule) land on it.
-
-        A landed node is put on z = 0 and is a no-slip plate node from then on (plate nodes stay
-        on the plate, also one that landed in a midpoint's half step). Near a no-slip plate the
-        fluid approaches it only like v_z ∝ z², so a node that would land within
-        CROWD_SPACINGS of a node already there (or of another node landing in the same move)
-        overshot in the explicit position update: it stops CROWD_SPACINGS above the plate (or
-        stays at its height if it is lower), so the cloud keeps no coincident nodes and no
-        triangle thinner than that.
-        """
-        moved[self.on_plate, 1] = 0.0
-        reach = (moved[:, 1] <= 0.0) | on_line(moved[:, 1], 0.0, nearest_distances(moved))
-        reach &= ~self.on_plate
-        if not reach.any():
-            return moved
-        candidates = np.flatnonzero(reach)
-        foot = np.column_stack([moved[candidates, 0], np.zeros(len(candidates))])
-        limit = CROWD_SPACINGS * self.spacing
-        crowded = np.zeros(len(candidates), dtype=bool)
-        if self.on_plate.any():
-            near, _ = cKDTree(moved[self.on_plate]).query(foot)
-            crowded |= near < limit
-        for a, b in cKDTree(foot).query_pairs(limit):  # two landing on one spot: the later waits
-            crowded[max(a, b)] = True
-        land, wait = candidates[~crowded], candidates[crowded]
-        moved[land, 1] = 0.0
-        moved[wait, 1] = np.minimum(start[wait, 1], limit)
-        self.on_plate = self.on_plate.copy()
-        self.on_plate[land] = True
-        return moved
-
-
-def _cloud_record() -> dict:
-    """What one step did to the cloud, and the volume change [m³] it split into: the move
-    (the last domain's triangles carried), the removal, and the rest (the new α-shape keeps
-    other triangles: re-triangulation, insertion, the changed spacing); nothing yet.
-    """
-    return {
-        "n_inserted": 0,
-        "n_removed": 0,
-        "volume_moved": 0.0,
-        "volume_removed": 0.0,
-        "volume_remeshed": 0.0,
-    }

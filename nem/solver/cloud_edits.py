@@ -1,0 +1,166 @@
+"""The cloud's edits in a step: node insertion and removal applied to the stepper's state.
+
+``nem.solver.cloud`` plans them (pure functions of arrays); :class:`CloudEdits` carries them out
+on the per-node arrays of ``nem.solver.stepper.NemStepper``, which inherits it. It reads the
+stepper's ``scene``, ``nodes``, ``target``, ``a``, ``layers``, ``inside``, the boundary masks
+``on_plate``, ``on_axis``, ``on_lateral`` and the carried velocities ``history``, and updates
+them and ``cloud_record``; its ``_alpha_shape`` (the fluid domain of a cloud, or BlowUp) is also
+the stepper's.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from nem.errors import BlowUp, InputError
+from nem.geometry import alpha_shape
+from nem.geometry.alpha_shape import AlphaShape
+from nem.interp import sibson
+from nem.solver import cloud
+
+# Per-node arrays that insertion extends and removal thins (and the carried velocities).
+NODE_ARRAYS = ("nodes", "inside", "a", "layers", "target", "on_plate", "on_axis", "on_lateral")
+# A removal that changes the fluid volume by more than this fraction is undone: removing an
+# interior, plate or axis node changes nothing unless the α-shape drops a triangle.
+REMOVAL_VOLUME_RTOL = 1e-4
+
+
+def cloud_record() -> dict:
+    """What one step did to the cloud, and the volume change [m³] it split into: the move
+    (the last domain's triangles carried), the removal, and the rest (the new α-shape keeps
+    other triangles: re-triangulation, insertion, the changed spacing); nothing yet.
+    """
+    return {
+        "n_inserted": 0,
+        "n_removed": 0,
+        "volume_moved": 0.0,
+        "volume_removed": 0.0,
+        "volume_remeshed": 0.0,
+    }
+
+
+class CloudEdits:
+    """Insertion and removal of nodes on a ``NemStepper`` (see the module docstring)."""
+
+    def _alpha_shape(
+        self, nodes: NDArray, target: NDArray, inside: NDArray | None = None
+    ) -> AlphaShape:
+        """α-shape of ``nodes`` against their target spacing; BlowUp if the film tore."""
+        try:
+            domain = alpha_shape(nodes, self.scene.nem.alpha, spacing=target, inside=inside)
+        except InputError as exc:
+            raise BlowUp(f"α-shape failed: {exc}") from exc
+        if len(domain.orphans):
+            raise BlowUp(
+                f"α-shape left {len(domain.orphans)} node(s) outside the fluid "
+                f"(first: {int(domain.orphans[0])}); "
+                f"the film tore at α = {self.scene.nem.alpha}"
+            )
+        return domain
+
+    def _split_long_edges(self, start: NDArray, start_domain: AlphaShape) -> None:
+        """Insert a node at the midpoint of every material edge stretched too far.
+
+        The edges are those of the last step's α-shape triangles, carried by the moving nodes
+        (a midpoint lies in the fluid), measured in local target spacings. Lagrangian nodes
+        spread radially while the film thins; without new nodes the stretched triangles outgrow
+        α and the film tears (PFEM practice, DESIGN §3). A new node takes a, the layer count and
+        the target spacing by Sibson interpolation at the material point it is, on the domain
+        the step started from (a convex combination: a stays symmetric, of unit trace and
+        positive semi-definite), its carried velocities (inertia) the same way, and the boundary
+        flags its two ends share.
+        """
+        o = self.scene.nem
+        crowd = o.remove_length if o.remove_length > 0.0 else cloud.MIN_INSERT_SPACING
+        plan = cloud.split_plan(
+            start_domain.triangles, self.nodes, self.target, o.split_length, crowd
+        )
+        i, j = plan.i, plan.j
+        if not len(i):
+            return
+        try:
+            weights = sibson(
+                start, 0.5 * (start[i] + start[j]), start_domain, containing=plan.owner
+            ).values
+        except InputError as exc:
+            raise BlowUp(f"interpolation onto new nodes failed: {exc}") from exc
+        n = len(self.nodes)
+        self.nodes = np.concatenate([self.nodes, 0.5 * (self.nodes[i] + self.nodes[j])])
+        self.a = np.concatenate([self.a, (weights @ self.a.reshape(n, 9)).reshape(-1, 3, 3)])
+        self.layers = np.concatenate([self.layers, weights @ self.layers])
+        self.target = np.concatenate([self.target, weights @ self.target])
+        if self.history is not None:
+            self.history = self.history.appended(weights)
+        for flag in ("on_plate", "on_axis", "on_lateral", "inside"):
+            mask = getattr(self, flag)
+            if mask is not None:
+                setattr(self, flag, np.concatenate([mask, mask[i] & mask[j]]))
+        if self.inside is not None:
+            self._drop_tearing_surface_nodes(n)
+        self.cloud_record = {**self.cloud_record, "n_inserted": len(self.nodes) - n}
+
+    def _drop_tearing_surface_nodes(self, n: int) -> None:
+        """Undo the new nodes on free-surface edges (from index ``n`` on) if the α-shape of the
+        enlarged cloud leaves a node out: a midpoint on the surface changes the Delaunay
+        triangles of its neighbours, and a surface node may lose all of them (seen at the rim of
+        a 300-node drop at t = 8 s). New nodes inside the fluid keep their triangles anyway.
+        """
+        domain = alpha_shape(
+            self.nodes, self.scene.nem.alpha, spacing=self.target, inside=self.inside
+        )
+        if not len(domain.orphans):
+            return
+        keep = np.ones(len(self.nodes), dtype=bool)
+        keep[n:] = self.inside[n:]
+        self._keep_nodes(keep)
+
+    def _keep_nodes(self, keep: NDArray) -> None:
+        """Thin every per-node array (and the carried velocities) to the nodes in ``keep``."""
+        for name in NODE_ARRAYS:
+            if getattr(self, name) is not None:
+                setattr(self, name, getattr(self, name)[keep])
+        if self.history is not None:
+            self.history = self.history.kept(keep)
+
+    def _remove_crowded(self, start_domain: AlphaShape) -> None:
+        """Remove one node of each pair closer than ``nem.remove_length`` local spacings.
+
+        Which one (an interior, plate or axis node; never a corner, never a free-surface node)
+        is ``cloud.removal_plan``'s choice. The removal is undone for this step if the α-shape
+        of the thinned cloud leaves a node out, opens a hole (more free edges) or changes the
+        fluid volume by more than REMOVAL_VOLUME_RTOL; its volume change is recorded. (The
+        cloud before the removal may itself leave a crowded node out: that is what it cures.)
+        """
+        n = len(self.nodes)
+        # boundary bits: the last domain's for the old nodes, the masks for the new ones (a
+        # new node on the free surface is not known to be there yet: it is kept as interior
+        # only if its partner is interior too, see removal_plan)
+        bits = np.zeros(n, dtype=np.int64)
+        bits[: len(start_domain.nodes)] = start_domain.node_flags
+        bits |= cloud.ON_LATERAL * self.on_lateral
+        bits |= cloud.ON_PLATE * self.on_plate | cloud.ON_AXIS * self.on_axis
+        gone = cloud.removal_plan(self.nodes, self.target, bits, self.scene.nem.remove_length)
+        if not len(gone):
+            return
+        keep = np.ones(n, dtype=bool)
+        keep[gone] = False
+        inside = self.inside
+        before = alpha_shape(self.nodes, self.scene.nem.alpha, spacing=self.target, inside=inside)
+        try:
+            after = self._alpha_shape(
+                self.nodes[keep], self.target[keep], None if inside is None else inside[keep]
+            )
+        except BlowUp:
+            return  # it would tear the film: keep the crowded nodes this step
+        change = after.volume - before.volume
+        if abs(change) > REMOVAL_VOLUME_RTOL * before.volume or cloud.free_edge_count(
+            after
+        ) > cloud.free_edge_count(before):
+            return
+        self._keep_nodes(keep)
+        self.cloud_record = {
+            **self.cloud_record,
+            "n_removed": len(gone),
+            "volume_removed": float(change),
+        }
