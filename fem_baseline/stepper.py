@@ -41,10 +41,7 @@ from nem.solver.inertia import VelocityHistory
 from nem.solver.timestep import (
     RETRY_FACTOR,
     TimeStep,
-    displacement_bound,
-    largest_step,
-    orientation_bound,
-    shear_bound,
+    proposed_step,
 )
 
 __all__ = ["BOUNDARY_FLAGS", "FemStepper", "grid_for_nodes"]
@@ -122,21 +119,15 @@ class FemStepper:
 
     def propose_dt(self) -> TimeStep:
         """The largest Δt the criteria of ``nem.solver.timestep`` allow on the vertices."""
-        t, sol = self.scene.time, self.solution
-        L = self._vertex_gradient(self.mesh, sol)
-        bounds = {
-            "shear": shear_bound(L, t.shear_per_step),
-            "displacement": displacement_bound(
-                sol.velocity_at_vertices(),
-                edge_spacing(self.mesh.p.T, self.mesh.t.T),
-                t.spacings_per_step,
-            ),
-        }
-        if self.evolve_a:
-            s = self.scene.suspension
-            rate = orientation.rate(self.a, L, k=s.k, Dr=s.Dr, closure=s.closure)
-            bounds["orientation"] = orientation_bound(rate, t.orientation_per_step)
-        return largest_step(bounds)
+        sol = self.solution
+        return proposed_step(
+            self.scene.time,
+            self._vertex_gradient(self.mesh, sol),
+            sol.velocity_at_vertices(),
+            edge_spacing(self.mesh.p.T, self.mesh.t.T),
+            a=self.a if self.evolve_a else None,
+            suspension=self.scene.suspension,
+        )
 
     def advance(self, dt: float) -> None:
         """One ALE step of length ``dt`` [s] (orientation, mesh motion, rebuild, re-solve).

@@ -46,10 +46,7 @@ from nem.solver.timestep import (
     MAX_STEP_SPACINGS,
     RETRY_FACTOR,
     TimeStep,
-    displacement_bound,
-    largest_step,
-    orientation_bound,
-    shear_bound,
+    proposed_step,
     travel,
 )
 
@@ -158,19 +155,14 @@ class NemStepper(CloudEdits):
 
     def propose_dt(self) -> TimeStep:
         """The largest Δt the criteria of ``nem.solver.timestep`` allow from this state."""
-        t = self.scene.time
-        L = self.velocity_gradient()
-        bounds = {
-            "shear": shear_bound(L, t.shear_per_step),
-            "displacement": displacement_bound(
-                self.solution.velocity, self.target, t.spacings_per_step
-            ),
-        }
-        if self.evolve_orientation:
-            s = self.scene.suspension
-            rate = orientation.rate(self.a, L, k=s.k, Dr=s.Dr, closure=s.closure)
-            bounds["orientation"] = orientation_bound(rate, t.orientation_per_step)
-        return largest_step(bounds)
+        return proposed_step(
+            self.scene.time,
+            self.velocity_gradient(),
+            self.solution.velocity,
+            self.target,
+            a=self.a if self.evolve_orientation else None,
+            suspension=self.scene.suspension,
+        )
 
     def advance(self, dt: float) -> None:
         """One step of size ``dt`` from the current (solved) state.

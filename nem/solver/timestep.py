@@ -12,7 +12,8 @@ Each criterion bounds one thing a step does to the cloud (DESIGN §3, adaptive t
   (seed eq. 6, ``nem.physics.orientation.rate``): the orientation tensor changes by at most that
   much per step (its entries are in [0, 1]).
 
-Pure numpy on nodal (or vertex) arrays, so the NEM and the FEM steppers share it. The defaults
+Pure numpy on nodal (or vertex) arrays, so the NEM and the FEM steppers share it
+(:func:`proposed_step`). The defaults
 below are the scene's defaults (``nem.scene``); the README says how each was measured.
 """
 
@@ -23,6 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from nem.physics import orientation
 
 #: Default max |L| Δt: half a unit of shear per step (the thin-film runs of the stability study).
 SHEAR_PER_STEP = 0.5
@@ -95,3 +98,30 @@ def displacement_bound(velocity: ArrayLike, spacing: ArrayLike, limit: float) ->
 def orientation_bound(rate: ArrayLike, limit: float) -> float:
     """Largest Δt with max_i ‖da/dt‖_F Δt <= limit; ``rate`` (n, 3, 3) from seed eq. 6."""
     return _bound(limit, np.linalg.norm(np.asarray(rate, dtype=float), axis=(1, 2)))
+
+
+def proposed_step(
+    time, L: ArrayLike, velocity: ArrayLike, spacing: ArrayLike, *, a=None, suspension=None
+) -> TimeStep:
+    """The largest Δt the criteria allow: shear, displacement, and orientation when a evolves.
+
+    Parameters
+    ----------
+    time : nem.scene time options
+        ``shear_per_step``, ``spacings_per_step``, ``orientation_per_step``.
+    L : array_like, shape (n, 3, 3)
+        Velocity gradient at the nodes (vertices).
+    velocity, spacing : array_like
+        As :func:`displacement_bound`.
+    a : array_like, shape (n, 3, 3), optional
+        Orientation tensor, when it evolves (then ``suspension`` gives k, D_r and the closure).
+    """
+    bounds = {
+        "shear": shear_bound(L, time.shear_per_step),
+        "displacement": displacement_bound(velocity, spacing, time.spacings_per_step),
+    }
+    if a is not None:
+        s = suspension
+        rate = orientation.rate(a, L, k=s.k, Dr=s.Dr, closure=s.closure)
+        bounds["orientation"] = orientation_bound(rate, time.orientation_per_step)
+    return largest_step(bounds)
