@@ -15,7 +15,7 @@ from nem.errors import StepRejected
 from nem.io import Snapshot, read_summary
 from nem.scene import SceneError, load_scene, parse_scene
 from nem.solver.stepper import NemStepper
-from nem.solver.timestep import TimeStep, largest_step, shear_bound
+from nem.solver.timestep import TimeStep, largest_step, proposed_step, shear_bound
 from tests.test_scene import variant
 
 
@@ -282,3 +282,20 @@ def test_does_the_studies_guard_forward_the_adaptive_protocol():
     assert Guarded(stepper).propose_dt() == TimeStep(0.125, "scripted")
     result = run(adaptive(), Guarded(stepper), None, progress=False)
     assert result.status == "ok" and result.records[-1]["t"] == 1.0
+
+
+def test_is_the_proposed_step_the_tightest_criterion_with_orientation_only_when_a_evolves():
+    from types import SimpleNamespace
+
+    time = SimpleNamespace(shear_per_step=0.5, spacings_per_step=0.25, orientation_per_step=0.01)
+    suspension = SimpleNamespace(k=1.0, Dr=0.0, closure="quadratic")
+    L = np.zeros((2, 3, 3))
+    L[:, 0, 2] = 2.0  # simple shear, |L| = 2: the shear bound is 0.25 s
+    v = np.array([[0.5, 0.0], [0.25, 0.0]])  # 0.5 spacing/s: the displacement bound is 0.5 s
+    spacing = np.ones((2, 2))
+    assert proposed_step(time, L, v, spacing) == TimeStep(0.25, "shear")
+    # isotropic a: da/dt = (2k/3) D, |D| = √2, so the orientation bound is 0.01 / (2√2/3) s
+    a = np.broadcast_to(np.eye(3) / 3.0, (2, 3, 3)).copy()
+    with_a = proposed_step(time, L, v, spacing, a=a, suspension=suspension)
+    assert with_a.criterion == "orientation"
+    assert with_a.dt == pytest.approx(0.01 / (2.0 * math.sqrt(2.0) / 3.0), rel=1e-12)
