@@ -123,8 +123,13 @@ class CloudEdits:
         if self.history is not None:
             self.history = self.history.kept(keep)
 
-    def _remove_crowded(self, start_domain: AlphaShape) -> None:
-        """Remove one node of each pair closer than ``nem.remove_length`` local spacings.
+    def _remove_crowded(self, start_domain: AlphaShape, waiting: NDArray) -> None:
+        """Remove one node of each pair closer than ``nem.remove_length`` local spacings, and
+        the ``waiting`` nodes (``contact.land``) inside the fluid: such a node has reached the
+        plate where a plate node already is, so it merges into it (left waiting above a
+        stagnation point, nodes pile up on the axis until two nearly coincide and the solve goes
+        unstable: the quick impact run at t = 2.6 ms). A waiting free-surface node stays: the
+        surface is its polygon.
 
         Which one (an interior, plate or axis node; never a corner, never a free-surface node)
         is ``cloud.removal_plan``'s choice. The removal is undone for this step if the α-shape
@@ -141,6 +146,8 @@ class CloudEdits:
         bits |= cloud.ON_LATERAL * self.on_lateral
         bits |= cloud.ON_PLATE * self.on_plate | cloud.ON_AXIS * self.on_axis
         gone = cloud.removal_plan(self.nodes, self.target, bits, self.scene.nem.remove_length)
+        merged = waiting[(bits[waiting] & (cloud.ON_FREE | cloud.ON_LATERAL)) == 0]
+        gone = np.union1d(gone, merged).astype(np.intp)
         if not len(gone):
             return
         keep = np.ones(n, dtype=bool)

@@ -19,16 +19,17 @@ CROWD_SPACINGS = MIN_INSERT_SPACING
 
 def land(
     start: NDArray, moved: NDArray, on_plate: NDArray, spacing: float
-) -> tuple[NDArray, NDArray]:
+) -> tuple[NDArray, NDArray, NDArray]:
     """Plate contact: nodes that reach z <= 0 (or the plate by the boundary rule) land on it.
 
     A landed node is put on z = 0 and is a no-slip plate node from then on (plate nodes stay
     on the plate, also one that landed in a midpoint's half step). Near a no-slip plate the
     fluid approaches it only like v_z ∝ z², so a node that would land within
     CROWD_SPACINGS of a node already there (or of another node landing in the same move)
-    overshot in the explicit position update: it stops CROWD_SPACINGS above the plate (or
-    stays at its height if it is lower), so the cloud keeps no coincident nodes and no
-    triangle thinner than that.
+    overshot in the explicit position update: it goes half-way down to CROWD_SPACINGS above
+    the plate (or stays at its height if it is lower). The map is strictly increasing in the
+    start height, so two waiting nodes above each other (on the axis) never coincide, and
+    no triangle on the plate gets thinner than that.
 
     Parameters
     ----------
@@ -44,12 +45,15 @@ def land(
     moved : numpy.ndarray, shape (n, 2)
     on_plate : numpy.ndarray, shape (n,) bool
         The plate nodes after the move (a new array if a node landed).
+    waiting : numpy.ndarray of int
+        The nodes left waiting above the plate (the step merges those inside the fluid into the
+        plate node, ``nem.solver.cloud_edits``).
     """
     moved[on_plate, 1] = 0.0
     reach = (moved[:, 1] <= 0.0) | on_line(moved[:, 1], 0.0, nearest_distances(moved))
     reach &= ~on_plate
     if not reach.any():
-        return moved, on_plate
+        return moved, on_plate, np.zeros(0, dtype=np.intp)
     candidates = np.flatnonzero(reach)
     foot = np.column_stack([moved[candidates, 0], np.zeros(len(candidates))])
     limit = CROWD_SPACINGS * spacing
@@ -61,7 +65,8 @@ def land(
         crowded[max(a, b)] = True
     land_, wait = candidates[~crowded], candidates[crowded]
     moved[land_, 1] = 0.0
-    moved[wait, 1] = np.minimum(start[wait, 1], limit)
+    height = start[wait, 1]
+    moved[wait, 1] = np.where(height > limit, 0.5 * (height + limit), height)
     on_plate = on_plate.copy()
     on_plate[land_] = True
-    return moved, on_plate
+    return moved, on_plate, wait

@@ -248,14 +248,14 @@ class NemStepper(CloudEdits):
         if self.scene.time.position_update == "midpoint":
             self._move(start, 0.5 * dt, self.solution.velocity)
             self.solve(0.5 * dt, "euler")
-        self._move(start, dt, self.solution.velocity)
+        waiting = self._move(start, dt, self.solution.velocity)
         # the fluid volume the move alone gives: the last domain's triangles, carried
         moved = 2.0 * np.pi * float(np.sum(triangle_volumes(self.nodes, start_domain.triangles)))
         self.cloud_record = cloud_record()
         if self.scene.nem.split_length > 0.0:
             self._split_long_edges(start, start_domain)
-        if self.scene.nem.remove_length > 0.0:
-            self._remove_crowded(start_domain)
+        if self.scene.nem.remove_length > 0.0 or len(waiting):
+            self._remove_crowded(start_domain, waiting)
         self.solve(dt)
         if self.history is not None:
             self.history = self.history.advanced(self.solution.velocity, dt)
@@ -368,12 +368,18 @@ class NemStepper(CloudEdits):
                 retry,
             )
 
-    def _move(self, start: NDArray, dt: float, velocity: NDArray) -> None:
-        """x ← start + dt v; nodes reaching the plate are put on it and stick (``contact.land``)."""
+    def _move(self, start: NDArray, dt: float, velocity: NDArray) -> NDArray:
+        """x ← start + dt v; nodes reaching the plate are put on it and stick (``contact.land``).
+
+        Returns the nodes left waiting above the plate (indices).
+        """
         self._check_displacement(dt, velocity)
-        moved, self.on_plate = land(start, start + dt * velocity, self.on_plate, self.spacing)
+        moved, self.on_plate, waiting = land(
+            start, start + dt * velocity, self.on_plate, self.spacing
+        )
         moved[self.on_axis, 0] = 0.0  # v_r = 0 on the axis is exact; remove round-off drift
         try:
             self.nodes = validate_meridian_nodes(moved)
         except InputError as exc:  # a node crossed the axis, or a position is not finite
             raise BlowUp(f"node position: {exc}") from exc
+        return waiting
