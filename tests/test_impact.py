@@ -12,7 +12,8 @@ from nem.driver import run
 from nem.geometry.alpha_shape import ON_FREE
 from nem.layout import initial_nodes, spacing
 from nem.scene import SceneError, load_scene
-from nem.solver.stepper import CROWD_SPACINGS, NemStepper
+from nem.solver.contact import CROWD_SPACINGS, land
+from nem.solver.stepper import NemStepper
 from nem.solvers import make_stepper
 
 IMPACT = load_scene("scenes/drop_impact.toml")
@@ -125,10 +126,10 @@ def test_does_a_node_that_would_crowd_a_plate_node_wait_above_it():
     start = stepper.nodes.copy()
     moved = start.copy()
     moved[above, 1] = -1e-6  # would land on the lowest node's spot
-    out, waiting = stepper._land(start, moved)
+    out, on_plate, waiting = land(start, moved, stepper.on_plate, stepper.spacing)
     limit = CROWD_SPACINGS * stepper.spacing
     assert limit < start[above, 1]  # the node starts higher: half-way down to the limit
-    assert not stepper.on_plate[above] and out[above, 1] == 0.5 * (start[above, 1] + limit)
+    assert not on_plate[above] and out[above, 1] == 0.5 * (start[above, 1] + limit)
     assert waiting.tolist() == [above]  # the step then merges it into the plate node
 
 
@@ -150,8 +151,8 @@ def test_do_two_nodes_waiting_above_each_other_stay_apart():
     start = stepper.nodes.copy()
     moved = start.copy()
     moved[low, 1] = -1e-6  # both would land on the lowest node's spot
-    out, waiting = stepper._land(start, moved)
-    assert not stepper.on_plate[low].any()
+    out, on_plate, waiting = land(start, moved, stepper.on_plate, stepper.spacing)
+    assert not on_plate[low].any()
     assert out[low[0], 1] < out[low[1], 1]  # still above each other, in the same order
 
 

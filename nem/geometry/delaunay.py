@@ -11,6 +11,7 @@ half-plane of a spin-coating scene) is the solver state's check, not this module
 from __future__ import annotations
 
 import numpy as np
+import scipy.sparse as sp
 from scipy.spatial import Delaunay, QhullError, cKDTree
 
 from nem.errors import InputError
@@ -181,6 +182,11 @@ def circumcircles(nodes: np.ndarray, triangles: np.ndarray) -> tuple[np.ndarray,
     Computed relative to the first vertex (x1 - x0 = b, x2 - x0 = c):
     c_T - x0 = (|b|² c⊥ - |c|² b⊥) / (2 b × c) with v⊥ = (-v_z, v_r) rotated by +90°.
 
+    The interpolation kernels have their own compiled ``nem.interp._cavity.circumcircles``: it
+    runs inside numba, takes the vertex opposite the longest edge (accurate for slivers) and
+    keeps c_T − x_0 for offsets relative to the evaluation point; the α-shape's radii here come
+    from vertex 0, and switching either would move α-shape and coordinate values by round-off.
+
     Returns
     -------
     centres : numpy.ndarray, shape (m, 2)
@@ -198,3 +204,54 @@ def circumcircles(nodes: np.ndarray, triangles: np.ndarray) -> tuple[np.ndarray,
         ur = (c[:, 1] * bb - b[:, 1] * cc) / d
         uz = (b[:, 0] * cc - c[:, 0] * bb) / d
     return x0 + np.column_stack([ur, uz]), ur * ur + uz * uz
+
+
+def half_edges(triangles: np.ndarray) -> np.ndarray:
+    """The 3m directed edges (x0, x1), (x1, x2), (x2, x0) of triangles (m, 3), in that block order.
+
+    Row ``k m + t`` is side k of triangle t; on counter-clockwise triangles the triangle lies to
+    the left of each.
+    """
+    t = np.asarray(triangles)
+    return np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
+
+
+def unique_edges(triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Undirected edges of triangles (m, 3), each once, with where they come from.
+
+    Each edge (i, j), i < j, is encoded as the integer i N + j (N the number of node indices),
+    so one 1-D sort finds them: the order is lexicographic in (i, j), as ``np.unique(axis=0)``
+    would give, at a fraction of its cost.
+
+    Returns
+    -------
+    edges : numpy.ndarray, shape (e, 2)
+        Sorted ends i < j, rows in lexicographic order.
+    first : numpy.ndarray, shape (e,)
+        Row of :func:`half_edges` where each edge first occurs; its triangle is ``first % m``.
+    inverse : numpy.ndarray, shape (3m,)
+        The edge of each half edge: ``edges[inverse] == sort(half_edges, axis=1)``.
+    """
+    t = np.asarray(triangles)
+    sides = np.sort(half_edges(t), axis=1).astype(np.int64)
+    size = np.int64(sides.max()) + 1 if len(sides) else np.int64(1)
+    key, first, inverse = np.unique(
+        sides[:, 0] * size + sides[:, 1], return_index=True, return_inverse=True
+    )
+    return np.column_stack([key // size, key % size]), first, inverse.ravel()
+
+
+def area_average_to_nodes(nodes: np.ndarray, triangles: np.ndarray) -> sp.csr_matrix:
+    """Area-weighted average of per-triangle values at the nodes, as a matrix (n × m).
+
+    (M q)_I = Σ_{T ∋ I} |T| q_T / Σ_{T ∋ I} |T|: how a P0 (one value per triangle) field is
+    reported at the vertices. A node in no triangle gets 0.
+    """
+    area = np.abs(signed_areas(nodes, triangles))
+    m = sp.csr_matrix(
+        (np.repeat(area, 3), (triangles.ravel(), np.repeat(np.arange(len(triangles)), 3))),
+        shape=(len(nodes), len(triangles)),
+    )
+    total = np.asarray(m.sum(axis=1)).ravel()
+    total[total == 0.0] = 1.0  # orphan node: no triangle, its average reported as 0
+    return (sp.diags(1.0 / total) @ m).tocsr()

@@ -21,7 +21,7 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from nem.errors import BlowUp
-from nem.geometry.delaunay import triangle_volumes
+from nem.geometry.delaunay import triangle_volumes, unique_edges
 from nem.linalg import (
     DIRECT_RESIDUAL_TOL,
     LinearSolver,
@@ -201,16 +201,13 @@ def _lumped_pressure_mass(kind: str, rule: IntegrationRule, domain) -> NDArray:
 def pressure_jump_matrix(domain, weight: float) -> sp.csr_matrix:
     """Σ_e weight |e|² r_e (e_I − e_J)(e_I − e_J)ᵀ over the edges of the kept triangles.
 
-    The interior-penalty pressure stabilisation of Burman & Hansbo (2006, CMAME 195:2881,
-    doi:10.1016/j.cma.2005.05.009) for pressures carried by the nodes: it damps the node-to-node
-    pressure (and velocity) oscillations that one pressure per node allows, and vanishes on a
-    constant pressure, so the patch test still passes exactly.
+    The interior-penalty pressure stabilisation of Burman & Hansbo (CMAME 195 (2006) 2393-2410,
+    https://doi.org/10.1016/j.cma.2005.05.009) for pressures carried by the nodes: it damps the
+    node-to-node pressure (and velocity) oscillations that one pressure per node allows, and
+    vanishes on a constant pressure, so the patch test still passes exactly.
     """
     tri, x = domain.triangles, domain.nodes
-    edges = np.unique(
-        np.sort(np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]]), 1), axis=0
-    )
-    i, j = edges.T
+    i, j = unique_edges(tri)[0].T
     w = weight * np.sum((x[i] - x[j]) ** 2, axis=1) * 0.5 * (x[i, 0] + x[j, 0])
     n = len(x)
     lap = sp.csr_matrix(
