@@ -12,11 +12,11 @@ from nem.linalg import amg
 from nem.scene import SceneError, load_scene, parse_scene
 from nem.solver.stepper import NemStepper
 from verification import study_convergence
+from verification.bench_fem import flat_film_solve
 from verification.methods import solve
 from verification.norms import errors
 
 NORMS = ("velocity_l2", "velocity_h1", "pressure_l2")
-ETA, RHO, OMEGA, H = 10.0, 1150.0, 2000 * 2 * np.pi / 60, 1e-3
 # An error this small is a reproduced field (round-off): the Krylov solution carries its own
 # algebraic error there, which no discretisation error hides.
 REPRODUCED = 1e-9
@@ -70,24 +70,11 @@ def test_does_krylov_give_the_direct_errors_at_every_convergence_level(
         _assert_same_printed_digits(direct, krylov, (problem, method, nz))
 
 
-def _film(pair, nz, linear):
-    ex = exact.flat_film(H, eta=ETA, density=RHO, omega=OMEGA)
-    sol = solve_stokes(
-        mesh_rectangle(2 * H, H, 2 * nz, nz),
-        pair,
-        eta=ETA,
-        body_force=lambda r, z: (RHO * OMEGA**2 * r, np.zeros_like(r)),
-        traction={"lateral": ex.traction},
-        linear=linear,
-    )
-    return sol, ex
-
-
 @pytest.mark.parametrize("nz", [4, 8, pytest.param(32, marks=pytest.mark.slow)])
 def test_does_krylov_give_the_direct_errors_for_mini(nz):
     found = []
     for linear in ("direct", "krylov"):
-        sol, ex = _film("fem-mini", nz, linear)
+        sol, ex = flat_film_solve("fem-mini", nz, linear)
         assert sol.ok and sol.diagnostics["linear_method"] == linear
         err = errors(sol, ex)
         found.append([err["velocity_l2"], err["velocity_h1"]])

@@ -29,9 +29,8 @@ PER_QUAD = {"fem-p1p0-stab": 4.0, "fem-p2p1": 9.0, "fem-mini": 7.0}
 TARGETS = (1e3, 1e4, 1e5)
 
 
-def bench(pair: str, target: float, linear: str = "auto") -> dict:
-    """One solve of about ``target`` unknowns with ``pair``; timings in seconds."""
-    nz = max(2, round(np.sqrt(target / PER_QUAD[pair] / 2)))
+def flat_film_solve(pair: str, nz: int, linear: str = "auto"):
+    """The flat-film Stokes solve on [0, 2h] × [0, h] with 2nz × nz quads; (solution, exact)."""
     ex = exact.flat_film(H, eta=ETA, density=RHO, omega=OMEGA)
     sol = solve_stokes(
         mesh_rectangle(2 * H, H, 2 * nz, nz),
@@ -41,6 +40,13 @@ def bench(pair: str, target: float, linear: str = "auto") -> dict:
         traction={"lateral": ex.traction},
         linear=linear,
     )
+    return sol, ex
+
+
+def bench(pair: str, target: float, linear: str = "auto") -> dict:
+    """One solve of about ``target`` unknowns with ``pair``; timings in seconds."""
+    nz = max(2, round(np.sqrt(target / PER_QUAD[pair] / 2)))
+    sol, ex = flat_film_solve(pair, nz, linear)
     d = sol.diagnostics
     return {
         "pair": pair,
