@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from nem.interp._jit import helper, kernel
+from nem.jit import helper, kernel
 
 # A triangle is in the cavity of x when |x - c_T|² - R_T² < -INCIRCLE_RTOL R_T². A triangle whose
 # circle passes through x (co-circular points, regular grids) contributes zero either way; the

@@ -12,7 +12,6 @@ from __future__ import annotations
 import numpy as np
 
 from nem.interp._cavity import grow_cavity
-from nem.interp._jit import kernel
 from nem.interp._rows import (
     LAPLACE,
     SIBSON,
@@ -22,6 +21,7 @@ from nem.interp._rows import (
     sort_row,
 )
 from nem.interp._walk import LOCATE_TOL, orientations
+from nem.jit import kernel
 
 __all__ = ["LAPLACE", "SIBSON", "rows"]
 

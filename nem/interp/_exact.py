@@ -18,7 +18,7 @@ from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
 
-from nem.interp._jit import helper
+from nem.jit import helper
 
 
 @intrinsic

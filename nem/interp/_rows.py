@@ -24,13 +24,13 @@ import numpy as np
 
 from nem.interp._cavity import circumcentre, position
 from nem.interp._exact import two_prod, two_sum
-from nem.interp._jit import helper
 from nem.interp._weights import (
     fan_area,
     half_cotangents,
     laplace_edge,
     sibson_edge_gradient,
 )
+from nem.jit import helper
 
 SIBSON, LAPLACE = 0, 1
 

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from nem.interp._jit import helper, kernel
+from nem.jit import helper, kernel
 
 # Barycentric tolerance: a point with λ_k >= -LOCATE_TOL is in the triangle, one with
 # λ_k >= 1 - LOCATE_TOL is on node k, one with λ_k <= LOCATE_TOL is on the edge opposite k.

@@ -23,7 +23,7 @@ doi:10.1002/1097-0207(20010110)50:1<1::AID-NME14>3.0.CO;2-P
 
 from __future__ import annotations
 
-from nem.interp._jit import helper
+from nem.jit import helper
 
 
 @helper

@@ -19,10 +19,13 @@ def direct_solve(matrix: sp.spmatrix, rhs: NDArray, *, pivot_free: bool):
 
     With every pressure diagonal non-zero (``pivot_free``) a minimum-degree ordering of A + Aᵀ
     without pivoting (SuperLU's symmetric mode) has half the fill of COLAMD and factorises ~7×
-    faster on the NEM system at 10⁴ nodes. It is checked by its residual and, like a zero
-    pressure diagonal, falls back to COLAMD with partial pivoting. When no ordering meets
-    ``DIRECT_RESIDUAL_TOL`` the finite solution with the smallest residual is returned (a
-    singular P1–P0 system that SuperLU gets through still has a usable velocity).
+    faster on the NEM system at 10⁴ nodes. Supernode relaxation is off (``relax=1``; SuperLU's
+    default 10): on the paper drop's 2786-unknown system it factorises in 0.06 s against 0.10 s
+    (process time, same fill), and at 8680 unknowns it makes no difference. It is checked by
+    its residual and, like a zero pressure diagonal, falls back to COLAMD with partial
+    pivoting. When no ordering meets ``DIRECT_RESIDUAL_TOL`` the finite solution with the
+    smallest residual is returned (a singular P1–P0 system that SuperLU gets through still has
+    a usable velocity).
 
     Raises
     ------
@@ -33,7 +36,10 @@ def direct_solve(matrix: sp.spmatrix, rhs: NDArray, *, pivot_free: bool):
     if pivot_free:
         attempts.insert(
             0,
-            ("MMD_AT_PLUS_A", {"diag_pivot_thresh": 0.0, "options": {"SymmetricMode": True}}),
+            (
+                "MMD_AT_PLUS_A",
+                {"diag_pivot_thresh": 0.0, "relax": 1, "options": {"SymmetricMode": True}},
+            ),
         )
     csc = sp.csc_matrix(matrix)
     norm = max(np.linalg.norm(rhs), np.finfo(float).tiny)

@@ -1,4 +1,4 @@
-"""How the interpolation kernels are compiled: numba, on first use, cached on disk.
+"""How the compiled kernels are built: numba, on first use, cached on disk.
 
 ``cache=True`` writes a kernel's machine code next to the sources (``__pycache__``, or
 ``NUMBA_CACHE_DIR``); later processes load it instead of compiling. Helpers are inlined into the

@@ -1,10 +1,11 @@
-"""Compile and cache the natural-neighbour kernels: ``python -m nem.interp``.
+"""Compile and cache every numba kernel: ``python -m nem.kernels``.
 
 The kernels are compiled by numba on first use and cached on disk (``cache=True``: next to the
 sources in ``__pycache__``, or in ``NUMBA_CACHE_DIR``); a process that finds the cache loads
 the machine code in well under a second. Running this once after installing (``make install``
 does) moves the compile out of the first run. It calls every path once: both families, points
-located by walking (hull and α-shape) and points given with their triangles.
+located by walking (hull and α-shape) and points given with their triangles, and the viscous
+assembly on an SCNI rule with and without fibres.
 """
 
 from __future__ import annotations
@@ -15,6 +16,8 @@ import numpy as np
 
 from nem.geometry import alpha_shape
 from nem.interp import laplace, sibson
+from nem.solver.assembly import viscous_matrix
+from nem.solver.integration import scni_rule
 
 
 def main() -> float:
@@ -29,8 +32,12 @@ def main() -> float:
         fn(nodes, 0.25 + 0.5 * rng.random((50, 2)))
         fn(nodes, centroids, domain)
         fn(nodes, centroids, domain, containing=np.arange(len(triangles)))
+    rule = scni_rule(domain, sibson, cells="piece")
+    a = np.broadcast_to(np.eye(3) / 3.0, (len(rule.weights), 3, 3))
+    viscous_matrix(rule, eta=1.0)
+    viscous_matrix(rule, eta=1.0, Np=1.0, a=a)
     seconds = time.perf_counter() - tic
-    print(f"natural-neighbour kernels compiled or loaded from the numba cache in {seconds:.1f} s")
+    print(f"numba kernels compiled or loaded from the numba cache in {seconds:.1f} s")
     return seconds
 
 

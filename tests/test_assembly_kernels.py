@@ -1,0 +1,71 @@
+"""The compiled viscous assembly against the sparse product Bᵀ (W C) B built with scipy."""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from nem.geometry import alpha_shape
+from nem.physics import constitutive
+from nem.solver.assembly import viscous_matrix
+from nem.solver.problem import NemMethod, integration_rule
+
+
+def _reference(rule, c: np.ndarray) -> sp.csr_matrix:
+    """Σ_q w_q B_qᵀ C_q B_q as scipy products: B stacked (c_rr, c_θθ, c_zz, 2 c_rz) × (v_r, v_z)."""
+    zero = sp.csr_matrix(rule.grad_r.shape)
+    b = sp.bmat(
+        [
+            [rule.grad_r, zero],
+            [rule.hoop, zero],
+            [zero, rule.grad_z],
+            [rule.grad_z, rule.grad_r],
+        ],
+        format="csr",
+    )
+    q = len(rule.weights)
+    blocks = c * rule.weights[:, None, None]
+    k_idx, l_idx = np.meshgrid(np.arange(4), np.arange(4), indexing="ij")
+    rows = (k_idx[None] * q + np.arange(q)[:, None, None]).ravel()
+    cols = (l_idx[None] * q + np.arange(q)[:, None, None]).ravel()
+    m = sp.csr_matrix((blocks.ravel(), (rows, cols)), shape=(4 * q, 4 * q))
+    return (b.T @ (m @ b)).tocsr()
+
+
+def _random_orientation(q: int, seed: int) -> np.ndarray:
+    m = np.random.default_rng(seed).normal(size=(q, 3, 3))
+    a = m @ m.transpose(0, 2, 1)
+    return a / np.trace(a, axis1=1, axis2=2)[:, None, None]
+
+
+@pytest.fixture(scope="module")
+def domain():
+    """A jittered 31 × 7 grid on [0, 2] × [0, 0.3] (the sides kept straight)."""
+    r, z = np.meshgrid(np.linspace(0.0, 2.0, 31), np.linspace(0.0, 0.3, 7))
+    nodes = np.column_stack([r.ravel(), z.ravel()])
+    inner = (nodes[:, 0] > 0) & (nodes[:, 0] < 2) & (nodes[:, 1] > 0) & (nodes[:, 1] < 0.3)
+    jitter = np.random.default_rng(3).uniform(-0.3, 0.3, size=(inner.sum(), 2))
+    nodes[inner] += jitter * [2.0 / 30, 0.3 / 6]
+    return alpha_shape(nodes, 1.5)
+
+
+@pytest.mark.parametrize("integration", ["sscni", "scni", "gauss"])
+@pytest.mark.parametrize("Np", [0.0, 7.0])
+def test_compiled_assembly_equals_the_sparse_product(domain, integration, Np):
+    rule = integration_rule(domain, NemMethod(integration=integration))
+    q = len(rule.weights)
+    a = _random_orientation(q, seed=1) if Np else None
+    if Np:
+        c = constitutive.viscosity_matrix(a, eta=3.0, Np=Np)
+    else:
+        c = constitutive.viscosity_matrix(None, eta=3.0, Np=0.0, shape=(q,))
+    k = viscous_matrix(rule, eta=3.0, Np=Np, a=a)
+    ref = _reference(rule, c)
+    scale = abs(ref).max()
+    assert abs(k - ref).max() <= 1e-14 * scale
+    assert abs(k - k.T).max() <= 1e-14 * scale
+    # the pattern holds every entry of the product; columns sorted and unique in each row
+    kept = sp.csr_matrix((np.ones(k.nnz), k.indices, k.indptr), shape=k.shape)
+    assert abs(ref).multiply(kept).nnz == abs(ref).nnz
+    assert sp.csr_matrix(
+        (k.data, k.indices.copy(), k.indptr.copy()), shape=k.shape
+    ).has_canonical_format
