@@ -42,6 +42,25 @@ def test_does_the_metric_alpha_shape_keep_a_strongly_anisotropic_film_whole():
     assert isotropic.area < 0.95 * h or len(isotropic.orphans) > 0
 
 
+def test_does_the_metric_alpha_shape_keep_a_small_rim_triangle_the_metric_calls_a_sliver():
+    # three consecutive nodes of a film's vertical rim, s_z = Δr/20 apart in z: a sliver in the
+    # metric (r/s_r, z/s_z), a triangle of 0.1 s_r in the plane; and a large one beside it
+    s_r, s_z = 1.0, 0.05
+    rim = np.array([[0.0, 0.0], [0.03, 0.05], [0.04, 0.1]])
+    metric_radius = _circumradius(rim / [s_r, s_z])
+    assert metric_radius > 1.5 and _circumradius(rim) < 1.5 * s_r
+    far = np.array([[3.0, 0.0], [6.0, 0.1]])  # triangles with these are large in both
+    nodes = np.vstack([rim, far])
+    domain = alpha_shape(nodes, 1.5, spacing=np.tile([s_r, s_z], (len(nodes), 1)))
+    assert sorted(map(sorted, domain.triangles.tolist())) == [[0, 1, 2]]
+
+
+def _circumradius(p: np.ndarray) -> float:
+    a, b, c = (np.linalg.norm(p[i] - p[j]) for i, j in ((0, 1), (1, 2), (2, 0)))
+    cross = (p[1, 0] - p[0, 0]) * (p[2, 1] - p[0, 1]) - (p[1, 1] - p[0, 1]) * (p[2, 0] - p[0, 0])
+    return a * b * c / (2.0 * abs(cross))
+
+
 def test_is_the_metric_alpha_shape_the_isotropic_one_for_an_isotropic_spacing():
     nodes = initial_nodes(load_scene("scenes/paper_drop.toml").geometry)
     h = 4e-5

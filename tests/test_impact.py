@@ -140,7 +140,7 @@ def test_does_a_waiting_node_inside_the_fluid_merge_into_the_plate_node():
     above = np.argmin(np.where(stepper.on_axis & ~stepper.on_plate, stepper.nodes[:, 1], np.inf))
     assert not stepper.domain.node_flags[above] & ON_FREE  # an interior axis node
     n = len(stepper.nodes)
-    stepper._remove_crowded(stepper.domain, np.array([above]))
+    stepper._remove_crowded(stepper.domain, np.array([above]), np.zeros(0, dtype=np.intp))
     assert len(stepper.nodes) == n - 1 and stepper.cloud_record["n_removed"] == 1
 
 

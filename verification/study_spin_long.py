@@ -19,7 +19,8 @@ no better than x %).
 
 Reported per run: how far it got and why it stopped, steps (and rejected attempts), wall time,
 node count (against ≤ 3× the initial count), volume drift with its shares (the move of the
-carried triangles, node removal, and the rest: the α-shape keeping other triangles), the
+carried triangles, the contact-line landings, node removal, and the rest: the α-shape keeping
+other triangles), the
 eigenvalue range of a; the orientation of the final film through its thickness at a few radii.
 """
 
@@ -176,6 +177,8 @@ def report_runs(report, runs: list[LongRun], quick: bool) -> None:
             "volume_drift": float(drift[-1]),
             "max_abs_volume_drift": float(np.abs(drift).max()),
             "volume_moved": run.share("volume_moved"),
+            "volume_contact": run.share("volume_contact"),
+            "n_contact": int(run.column("n_contact").sum()),
             "volume_removed": run.share("volume_removed"),
             "volume_remeshed": run.share("volume_remeshed"),
             "n_nodes_start": int(n[0]),
@@ -223,8 +226,10 @@ def report_runs(report, runs: list[LongRun], quick: bool) -> None:
                 f"- {run.label}: {'meets' if ok else '**misses**'} the goals (to the end, "
                 f"|volume drift| < {VOLUME_LIMIT:.0%}, ≤ {NODE_LIMIT:g}× the nodes, a physical): "
                 f"t = {t[-1]:.4g} s in {len(rec) - 1} steps and {run.wall_s:.0f} s; drift "
-                f"{drift[-1]:+.2e} (move {figures['volume_moved']:+.2e}, removal "
-                f"{figures['volume_removed']:+.2e}, α-shape {figures['volume_remeshed']:+.2e}); "
+                f"{drift[-1]:+.2e} (move {figures['volume_moved']:+.2e}, "
+                f"{figures['n_contact']} contact-line landings {figures['volume_contact']:+.1e}, "
+                f"removal {figures['volume_removed']:+.2e}, "
+                f"α-shape {figures['volume_remeshed']:+.2e}); "
                 f"late slope of h⁻² = {slope / (4 * K):.3f} × 4K, known to ±{spread:.1%} "
                 f"(its change across the late window). Steps set by: {set_by}."
             )

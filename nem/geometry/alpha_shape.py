@@ -110,7 +110,10 @@ def alpha_shape(
     spacing : array_like, shape (n, 2), optional
         Local spacing (s_r, s_z) > 0 of each node, instead of ``h``: a triangle is kept when its
         circumradius in the coordinates (r/s̄_r, z/s̄_z), s̄ the mean over its three vertices, is
-        at most alpha. With s_r = s_z = h everywhere this is the criterion of ``h``.
+        at most alpha; a node no kept triangle has keeps its Delaunay triangle of least scaled
+        circumradius if that one's circumradius is at most alpha·max(s̄_r, s̄_z) (the isotropic
+        criterion at the coarser spacing; the rim of a thin film). With s_r = s_z = h
+        everywhere this is the criterion of ``h``.
     inside : array_like of bool, shape (n,), optional
         Nodes known to lie inside the fluid (a Lagrangian cloud's nodes off its free surface):
         every triangle with one of them as a vertex is kept, and only the triangles between
@@ -150,6 +153,9 @@ def alpha_shape(
         mean = scale[all_tri].mean(axis=1)  # (m, 2) the triangle's spacing
         local = x[all_tri] / mean[:, None, :]  # its vertices in units of that spacing
         _, radius2 = circumcircles(local.reshape(-1, 2), np.arange(3 * len(all_tri)).reshape(-1, 3))
+        # the isotropic criterion at the coarser spacing, for nodes the metric leaves out
+        _, physical2 = circumcircles(x, all_tri)
+        lenient = physical2 <= (alpha * mean.max(axis=1)) ** 2
         unit = 1.0
     else:
         if h is None:
@@ -165,6 +171,8 @@ def alpha_shape(
             raise InputError(f"inside must have shape ({len(x)},), got {inner.shape}")
         # never a flat triangle (infinite circumradius: qhull's slivers of collinear nodes)
         keep |= inner[all_tri].any(axis=1) & np.isfinite(radius2)
+    if spacing is not None:
+        _keep_one_triangle_per_node(keep, all_tri, radius2, lenient)
     if not keep.any():
         smallest = float(np.sqrt(radius2.min()) / unit)
         digits = 10.0 ** (3 - np.floor(np.log10(smallest)))
@@ -207,6 +215,32 @@ def alpha_shape(
         delaunay=tri,
         kept_index=_frozen(kept_index),
     )
+
+
+def _keep_one_triangle_per_node(
+    keep: np.ndarray, triangles: np.ndarray, radius2: np.ndarray, lenient: np.ndarray
+) -> None:
+    """Keep, for each node no kept triangle has, its ``lenient`` triangle of least ``radius2``.
+
+    At the rim of a thin film (s_z ≪ s_r) the surface turns vertical and three consecutive
+    surface nodes s_z apart make a small triangle that is a sliver in the metric: on the
+    300-node 60 s drop at t = 9.6 s a Delaunay flip left a rim node with only that triangle
+    (metric circumradius 5 against α = 1.5, isotropic 0.36 s_r) and the α-shape dropped the
+    node. Such a node keeps its triangle when the isotropic criterion at the coarser spacing
+    accepts it; only for nodes otherwise left out, so no concave part of the surface is filled.
+    """
+    covered = np.zeros(int(triangles.max()) + 1, dtype=bool)
+    covered[triangles[keep].ravel()] = True
+    candidates = np.flatnonzero(~keep & lenient & ~covered[triangles].all(axis=1))
+    if not len(candidates):
+        return
+    node = triangles[candidates].ravel()
+    tri = np.repeat(candidates, 3)
+    left_out = ~covered[node]
+    node, tri = node[left_out], tri[left_out]
+    order = np.lexsort((radius2[tri], node))
+    _, first = np.unique(node[order], return_index=True)
+    keep[tri[order][first]] = True
 
 
 def _local_spacing(spacing, n: int) -> tuple[np.ndarray, float]:

@@ -18,6 +18,7 @@ from nem.geometry import alpha_shape
 from nem.geometry.alpha_shape import AlphaShape
 from nem.interp import sibson
 from nem.solver import cloud
+from nem.solver.contact import CROWD_SPACINGS, contact_line_landings, polygon_volume
 
 # Per-node arrays that insertion extends and removal thins (and the carried velocities).
 NODE_ARRAYS = ("nodes", "inside", "a", "layers", "target", "on_plate", "on_axis", "on_lateral")
@@ -28,13 +29,16 @@ REMOVAL_VOLUME_RTOL = 1e-4
 
 def cloud_record() -> dict:
     """What one step did to the cloud, and the volume change [m³] it split into: the move
-    (the last domain's triangles carried), the removal, and the rest (the new α-shape keeps
+    (the last domain's triangles carried), the contact-line landings (zero but for round-off:
+    they keep the volume by construction), the removal, and the rest (the new α-shape keeps
     other triangles: re-triangulation, insertion, the changed spacing); nothing yet.
     """
     return {
         "n_inserted": 0,
         "n_removed": 0,
+        "n_contact": 0,
         "volume_moved": 0.0,
+        "volume_contact": 0.0,
         "volume_removed": 0.0,
         "volume_remeshed": 0.0,
     }
@@ -123,13 +127,38 @@ class CloudEdits:
         if self.history is not None:
             self.history = self.history.kept(keep)
 
-    def _remove_crowded(self, start_domain: AlphaShape, waiting: NDArray) -> None:
+    def _advance_contact_line(self, start_domain: AlphaShape) -> NDArray:
+        """Land the rolling nodes at the contact lines (``contact.contact_line_landings``).
+
+        A landed node is a plate node and the new contact node. The old contact node, now
+        between two plate nodes, is returned for removal when the landing point is closer to it
+        than CROWD_SPACINGS initial spacings (the two would nearly coincide), unless it is also
+        on the axis. The volume of the boundary polygon the step started from, moved, changes by
+        round-off only; that change is recorded (``volume_contact``).
+        """
+        x, c, u = contact_line_landings(self.nodes, start_domain, self.on_plate, self.target[:, 1])
+        if not len(x):
+            return np.zeros(0, dtype=np.intp)
+        edges = start_domain.boundary_edges
+        before = polygon_volume(self.nodes, edges)
+        self.nodes[x] = np.column_stack([u, np.zeros(len(x))])
+        self.on_plate = self.on_plate.copy()
+        self.on_plate[x] = True
+        self.cloud_record = {
+            **self.cloud_record,
+            "n_contact": len(x),
+            "volume_contact": polygon_volume(self.nodes, edges) - before,
+        }
+        close = np.abs(u - self.nodes[c, 0]) < CROWD_SPACINGS * self.spacing
+        return c[close & ~self.on_axis[c]]
+
+    def _remove_crowded(self, start_domain: AlphaShape, waiting: NDArray, retired: NDArray) -> None:
         """Remove one node of each pair closer than ``nem.remove_length`` local spacings, and
         the ``waiting`` nodes (``contact.land``) inside the fluid: such a node has reached the
         plate where a plate node already is, so it merges into it (left waiting above a
         stagnation point, nodes pile up on the axis until two nearly coincide and the solve goes
         unstable: the quick impact run at t = 2.6 ms). A waiting free-surface node stays: the
-        surface is its polygon.
+        surface is its polygon. The ``retired`` contact nodes (``_advance_contact_line``) go too.
 
         Which one (an interior, plate or axis node; never a corner, never a free-surface node)
         is ``cloud.removal_plan``'s choice. The removal is undone for this step if the α-shape
@@ -147,7 +176,7 @@ class CloudEdits:
         bits |= cloud.ON_PLATE * self.on_plate | cloud.ON_AXIS * self.on_axis
         gone = cloud.removal_plan(self.nodes, self.target, bits, self.scene.nem.remove_length)
         merged = waiting[(bits[waiting] & (cloud.ON_FREE | cloud.ON_LATERAL)) == 0]
-        gone = np.union1d(gone, merged).astype(np.intp)
+        gone = np.union1d(np.union1d(gone, merged), retired).astype(np.intp)
         if not len(gone):
             return
         keep = np.ones(n, dtype=bool)

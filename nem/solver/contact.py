@@ -70,3 +70,92 @@ def land(
     on_plate = on_plate.copy()
     on_plate[land_] = True
     return moved, on_plate, wait
+
+
+# A free-surface node beside a contact node lands once it is lower than this many local z
+# spacings: it is then nearer the plate than the layer above it (measured at the rim of the
+# 300-node 60 s drop: a rolling node at 0.48 s_z above the plate is left out by the α-shape once
+# its two triangles flip onto surface nodes only).
+CONTACT_LAND_SPACINGS = 0.5
+
+
+def contact_line_landings(
+    nodes: NDArray, domain, on_plate: NDArray, spacing_z: NDArray
+) -> tuple[NDArray, NDArray, NDArray]:
+    """Rolling nodes at a contact line that land now, their contact nodes, and where they land.
+
+    At a contact node c (a plate node that ends a free boundary edge) the fluid rolls over the
+    no-slip plate: the free-surface node x beside it moves out past c and down towards the
+    plate, which it approaches only like v_z ∝ z² (DESIGN §6). Once x is past c (away from the
+    fluid along the plate) and lower than CONTACT_LAND_SPACINGS local z spacings it lands, at the
+    point u of the plate where the fluid keeps its volume: x has boundary neighbours c and y,
+    and moving x only changes the boundary polygon's triangle (c, x, y), so u solves
+
+        ∫_(c, (u, 0), y) r dA = ∫_(c, x, y) r dA      (signed, a quadratic in u).
+
+    Parameters
+    ----------
+    nodes : (n, 2) positions after the move (the indices of ``domain``'s nodes).
+    domain : the α-shape the step started from (its boundary edges, fluid on their left).
+    on_plate : (n,) bool, the plate nodes after the move.
+    spacing_z : (n,) the local target spacing in z.
+
+    Returns
+    -------
+    x, c : int arrays, the landing nodes and their contact nodes.
+    u : float array, the radii they land at.
+    """
+    edges = domain.boundary_edges
+    n = len(nodes)
+    following = np.full(n, -1)
+    following[edges[:, 0]] = edges[:, 1]
+    preceding = np.full(n, -1)
+    preceding[edges[:, 1]] = edges[:, 0]
+    found = []
+    for a, b in edges:
+        if on_plate[a] == on_plate[b]:
+            continue
+        # boundary order (c, x, y) past the outer contact line, (y, x, c) past an inner one
+        c, x = (a, b) if on_plate[a] else (b, a)
+        y, p = (following[x], preceding[c]) if on_plate[a] else (preceding[x], following[c])
+        if min(y, p) < 0 or on_plate[y] or not on_plate[p]:
+            continue
+        past = (nodes[x, 0] - nodes[c, 0]) * (nodes[c, 0] - nodes[p, 0]) > 0.0
+        if not past or nodes[x, 1] >= CONTACT_LAND_SPACINGS * spacing_z[x]:
+            continue
+        first, last = (c, y) if on_plate[a] else (y, c)
+        u = _volume_keeping_radius(nodes[first], nodes[x], nodes[last])
+        if u is not None and (u - nodes[c, 0]) * (nodes[x, 0] - nodes[c, 0]) > 0.0:
+            found.append((x, c, u))
+    if not found:
+        return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp), np.zeros(0)
+    x, c, u = zip(*found, strict=True)
+    return np.asarray(x, dtype=np.intp), np.asarray(c, dtype=np.intp), np.asarray(u)
+
+
+def polygon_volume(nodes: NDArray, edges: NDArray) -> float:
+    """Volume 2π ∫ r dA inside the oriented boundary ``edges``: 2π ∮ r²/2 dz (Green)."""
+    (r0, z0), (r1, z1) = nodes[edges[:, 0]].T, nodes[edges[:, 1]].T
+    return float(np.pi * np.sum((z1 - z0) * (r0 * r0 + r0 * r1 + r1 * r1)) / 3.0)
+
+
+def _volume_keeping_radius(a: NDArray, x: NDArray, b: NDArray) -> float | None:
+    """The root u nearest r_x of ∫_(a, (u, 0), b) r dA = ∫_(a, x, b) r dA (None if none).
+
+    With ∫_T r dA = area(T) (r_1 + r_2 + r_3) / 3 and 2 area(a, (u, 0), b) = s u + k0,
+    s = z_b − z_a, k0 = z_a (r_b − r_a) − r_a s: (s u + k0)(u + r_a + r_b) = 6 V.
+    """
+    twice_area = (x[0] - a[0]) * (b[1] - a[1]) - (x[1] - a[1]) * (b[0] - a[0])
+    six_v = twice_area * (a[0] + x[0] + b[0])
+    s = b[1] - a[1]
+    k0 = a[1] * (b[0] - a[0]) - a[0] * s
+    k1 = a[0] + b[0]
+    if s == 0.0:
+        return None
+    # s u² + (s k1 + k0) u + (k0 k1 − 6 V) = 0
+    bq, cq = s * k1 + k0, k0 * k1 - six_v
+    disc = bq * bq - 4.0 * s * cq
+    if disc < 0.0:
+        return None
+    roots = (-bq + np.array([-1.0, 1.0]) * np.sqrt(disc)) / (2.0 * s)
+    return float(roots[np.argmin(np.abs(roots - x[0]))])

@@ -252,17 +252,22 @@ class NemStepper(CloudEdits):
         # the fluid volume the move alone gives: the last domain's triangles, carried
         moved = 2.0 * np.pi * float(np.sum(triangle_volumes(self.nodes, start_domain.triangles)))
         self.cloud_record = cloud_record()
+        retired = self._advance_contact_line(start_domain)
         if self.scene.nem.split_length > 0.0:
             self._split_long_edges(start, start_domain)
-        if self.scene.nem.remove_length > 0.0 or len(waiting):
-            self._remove_crowded(start_domain, waiting)
+        if self.scene.nem.remove_length > 0.0 or len(waiting) or len(retired):
+            self._remove_crowded(start_domain, waiting, retired)
         self.solve(dt)
         if self.history is not None:
             self.history = self.history.advanced(self.solution.velocity, dt)
+        r = self.cloud_record
         self.cloud_record = {
-            **self.cloud_record,
+            **r,
             "volume_moved": moved - start_domain.volume,
-            "volume_remeshed": self.domain.volume - moved - self.cloud_record["volume_removed"],
+            "volume_remeshed": self.domain.volume
+            - moved
+            - r["volume_contact"]
+            - r["volume_removed"],
         }
 
     def _initial_state(self) -> StokesSolution:
