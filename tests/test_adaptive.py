@@ -299,3 +299,27 @@ def test_is_the_proposed_step_the_tightest_criterion_with_orientation_only_when_
     with_a = proposed_step(time, L, v, spacing, a=a, suspension=suspension)
     assert with_a.criterion == "orientation"
     assert with_a.dt == pytest.approx(0.01 / (2.0 * math.sqrt(2.0) / 3.0), rel=1e-12)
+
+
+def test_is_a_solve_with_a_node_far_faster_than_the_step_before_refused(monkeypatch):
+    import dataclasses
+
+    from nem.solver import stepper as stepper_module
+
+    scene = load_scene("scenes/paper_drop.toml").with_overrides({"geometry.nodes": 200})
+    stepper = NemStepper(scene)
+    stepper.solve()
+    fastest = float(np.linalg.norm(stepper.solution.velocity, axis=1).max())
+    solve_stokes = stepper._solve_stokes
+
+    def one_node_jumps(*args, **kwargs):
+        solution = solve_stokes(*args, **kwargs)
+        velocity = solution.velocity.copy()
+        velocity[-1] = [stepper_module.SPEED_JUMP * fastest, 0.0]
+        return dataclasses.replace(solution, velocity=velocity)
+
+    monkeypatch.setattr(stepper, "_solve_stokes", one_node_jumps)
+    with pytest.raises(StepRejected, match="the fastest node of the step before"):
+        stepper.advance(scene.time.dt)
+    monkeypatch.undo()
+    stepper.advance(scene.time.dt)  # an ordinary step is not refused

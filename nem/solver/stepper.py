@@ -50,6 +50,13 @@ from nem.solver.timestep import (
     travel,
 )
 
+# A step whose solve gives a node this many times the fastest speed of the step before is
+# refused: Stokes flow changes smoothly with the geometry, and a jump is a node the cloud holds
+# by a sliver (measured on the 977-node 60 s drop, N_p = 0, t = 6.39 s: a rim node hanging by one
+# triangle at 915× the step before, which then set Δt ≈ 3e-5 s for ever; step-to-step ratios of
+# the fastest speed otherwise stayed within 0.9–1.13).
+SPEED_JUMP = 100.0
+
 # What a failed step restores (every update rebinds these attributes, none mutates them).
 STATE = (
     "nodes",
@@ -245,6 +252,7 @@ class NemStepper(CloudEdits):
                 closure=s.closure,
             )
         start, start_domain = self.nodes.copy(), self.domain
+        fastest = float(np.linalg.norm(self.solution.velocity, axis=1).max())
         if self.scene.time.position_update == "midpoint":
             self._move(start, 0.5 * dt, self.solution.velocity)
             self.solve(0.5 * dt, "euler")
@@ -258,6 +266,7 @@ class NemStepper(CloudEdits):
         if self.scene.nem.remove_length > 0.0 or len(waiting) or len(retired):
             self._remove_crowded(start_domain, waiting, retired)
         self.solve(dt)
+        self._check_speed_jump(fastest)
         if self.history is not None:
             self.history = self.history.advanced(self.solution.velocity, dt)
         r = self.cloud_record
@@ -361,6 +370,17 @@ class NemStepper(CloudEdits):
             mass=mass,
             linear=self.linear,
         )
+
+    def _check_speed_jump(self, before: float) -> None:
+        """Refuse (BlowUp) a solve whose fastest node is SPEED_JUMP × ``before`` or more."""
+        speed = np.linalg.norm(self.solution.velocity, axis=1)
+        i = int(np.argmax(speed))
+        if before > 0.0 and not speed[i] < SPEED_JUMP * before:  # also catches NaN
+            raise BlowUp(
+                f"node {i} at {self.nodes[i].tolist()} moves at {speed[i]:.3g} m/s, "
+                f"{speed[i] / before:.3g}× the fastest node of the step before (limit "
+                f"{SPEED_JUMP:g}×): the cloud holds it by a sliver"
+            )
 
     def _check_displacement(self, dt: float, velocity: NDArray) -> None:
         """Refuse (StepRejected) a move of ``dt`` beyond MAX_STEP_SPACINGS local spacings."""
