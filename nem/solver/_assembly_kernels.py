@@ -23,7 +23,7 @@ _END = np.iinfo(np.int64).max  # past every column: an exhausted row in a merge
 
 
 @helper
-def _next_column(ptr, idx, at, end) -> int:
+def _next_column(idx, at, end) -> int:
     return idx[at] if at < end else _END
 
 
@@ -35,9 +35,9 @@ def merge_count(r_ptr, r_idx, h_ptr, h_idx, z_ptr, z_idx, counts) -> None:
         ea, eb, ec = r_ptr[q + 1], h_ptr[q + 1], z_ptr[q + 1]
         count = 0
         while a < ea or b < eb or c < ec:
-            ja = _next_column(r_ptr, r_idx, a, ea)
-            jb = _next_column(h_ptr, h_idx, b, eb)
-            jc = _next_column(z_ptr, z_idx, c, ec)
+            ja = _next_column(r_idx, a, ea)
+            jb = _next_column(h_idx, b, eb)
+            jc = _next_column(z_idx, c, ec)
             j = min(ja, jb, jc)
             a += ja == j
             b += jb == j
@@ -56,9 +56,9 @@ def merge_fill(
         ea, eb, ec = r_ptr[q + 1], h_ptr[q + 1], z_ptr[q + 1]
         out = b_ptr[q]
         while a < ea or b < eb or c < ec:
-            ja = _next_column(r_ptr, r_idx, a, ea)
-            jb = _next_column(h_ptr, h_idx, b, eb)
-            jc = _next_column(z_ptr, z_idx, c, ec)
+            ja = _next_column(r_idx, a, ea)
+            jb = _next_column(h_idx, b, eb)
+            jc = _next_column(z_idx, c, ec)
             j = min(ja, jb, jc)
             b_idx[out] = j
             g_r[out] = r_val[a] if ja == j else 0.0
