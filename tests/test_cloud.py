@@ -6,6 +6,7 @@ import pytest
 from nem.geometry import alpha_shape
 from nem.geometry.alpha_shape import ON_AXIS, ON_FREE, ON_PLATE
 from nem.geometry.boundary import plate_and_axis
+from nem.geometry.delaunay import circumcircles
 from nem.layout import initial_nodes
 from nem.scene import load_scene
 from nem.solver import cloud
@@ -47,18 +48,13 @@ def test_does_the_metric_alpha_shape_keep_a_small_rim_triangle_the_metric_calls_
     # metric (r/s_r, z/s_z), a triangle of 0.1 s_r in the plane; and a large one beside it
     s_r, s_z = 1.0, 0.05
     rim = np.array([[0.0, 0.0], [0.03, 0.05], [0.04, 0.1]])
-    metric_radius = _circumradius(rim / [s_r, s_z])
-    assert metric_radius > 1.5 and _circumradius(rim) < 1.5 * s_r
+    triangle = np.array([[0, 1, 2]])
+    metric_radius2 = circumcircles(rim / [s_r, s_z], triangle)[1][0]
+    assert metric_radius2 > 1.5**2 and circumcircles(rim, triangle)[1][0] < (1.5 * s_r) ** 2
     far = np.array([[3.0, 0.0], [6.0, 0.1]])  # triangles with these are large in both
     nodes = np.vstack([rim, far])
     domain = alpha_shape(nodes, 1.5, spacing=np.tile([s_r, s_z], (len(nodes), 1)))
     assert sorted(map(sorted, domain.triangles.tolist())) == [[0, 1, 2]]
-
-
-def _circumradius(p: np.ndarray) -> float:
-    a, b, c = (np.linalg.norm(p[i] - p[j]) for i, j in ((0, 1), (1, 2), (2, 0)))
-    cross = (p[1, 0] - p[0, 0]) * (p[2, 1] - p[0, 1]) - (p[1, 1] - p[0, 1]) * (p[2, 0] - p[0, 0])
-    return a * b * c / (2.0 * abs(cross))
 
 
 def test_is_the_metric_alpha_shape_the_isotropic_one_for_an_isotropic_spacing():

@@ -153,9 +153,6 @@ def alpha_shape(
         mean = scale[all_tri].mean(axis=1)  # (m, 2) the triangle's spacing
         local = x[all_tri] / mean[:, None, :]  # its vertices in units of that spacing
         _, radius2 = circumcircles(local.reshape(-1, 2), np.arange(3 * len(all_tri)).reshape(-1, 3))
-        # the isotropic criterion at the coarser spacing, for nodes the metric leaves out
-        _, physical2 = circumcircles(x, all_tri)
-        lenient = physical2 <= (alpha * mean.max(axis=1)) ** 2
         unit = 1.0
     else:
         if h is None:
@@ -172,7 +169,7 @@ def alpha_shape(
         # never a flat triangle (infinite circumradius: qhull's slivers of collinear nodes)
         keep |= inner[all_tri].any(axis=1) & np.isfinite(radius2)
     if spacing is not None:
-        _keep_one_triangle_per_node(keep, all_tri, radius2, lenient)
+        _keep_one_triangle_per_node(keep, x, all_tri, radius2, alpha * mean.max(axis=1))
     if not keep.any():
         smallest = float(np.sqrt(radius2.min()) / unit)
         digits = 10.0 ** (3 - np.floor(np.log10(smallest)))
@@ -218,9 +215,14 @@ def alpha_shape(
 
 
 def _keep_one_triangle_per_node(
-    keep: np.ndarray, triangles: np.ndarray, radius2: np.ndarray, lenient: np.ndarray
+    keep: np.ndarray,
+    nodes: np.ndarray,
+    triangles: np.ndarray,
+    radius2: np.ndarray,
+    coarse_radius: np.ndarray,
 ) -> None:
-    """Keep, for each node no kept triangle has, its ``lenient`` triangle of least ``radius2``.
+    """Keep, for each node no kept triangle has, its triangle of least ``radius2`` among those
+    whose circumradius is at most ``coarse_radius`` (α times the triangle's coarser spacing).
 
     At the rim of a thin film (s_z ≪ s_r) the surface turns vertical and three consecutive
     surface nodes s_z apart make a small triangle that is a sliver in the metric: on the
@@ -229,9 +231,13 @@ def _keep_one_triangle_per_node(
     node. Such a node keeps its triangle when the isotropic criterion at the coarser spacing
     accepts it; only for nodes otherwise left out, so no concave part of the surface is filled.
     """
-    covered = np.zeros(int(triangles.max()) + 1, dtype=bool)
+    covered = np.zeros(len(nodes), dtype=bool)
     covered[triangles[keep].ravel()] = True
-    candidates = np.flatnonzero(~keep & lenient & ~covered[triangles].all(axis=1))
+    candidates = np.flatnonzero(~keep & ~covered[triangles].all(axis=1))
+    if not len(candidates):
+        return
+    _, physical2 = circumcircles(nodes, triangles[candidates])
+    candidates = candidates[physical2 <= coarse_radius[candidates] ** 2]
     if not len(candidates):
         return
     node = triangles[candidates].ravel()
