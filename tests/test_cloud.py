@@ -1,12 +1,14 @@
 """A cloud that follows the film: local target spacing, anisotropic α, insertion and removal."""
 
+import sys
+
 import numpy as np
 import pytest
 
 from nem.geometry import alpha_shape
 from nem.geometry.alpha_shape import ON_AXIS, ON_FREE, ON_PLATE
 from nem.geometry.boundary import plate_and_axis
-from nem.geometry.delaunay import circumcircles
+from nem.geometry.delaunay import circumcircles, oriented, triangle_volumes, triangulate
 from nem.layout import initial_nodes
 from nem.scene import load_scene
 from nem.solver import cloud
@@ -55,6 +57,67 @@ def test_does_the_metric_alpha_shape_keep_a_small_rim_triangle_the_metric_calls_
     nodes = np.vstack([rim, far])
     domain = alpha_shape(nodes, 1.5, spacing=np.tile([s_r, s_z], (len(nodes), 1)))
     assert sorted(map(sorted, domain.triangles.tolist())) == [[0, 1, 2]]
+
+
+def rolled_rim() -> tuple[np.ndarray, np.ndarray]:
+    """A film block on a metric-regular grid (s_r = 8 s_z) ending in a steep wall, and beyond
+    it three surface nodes s_z apart within 0.01 s_r in r (a rolled rim of the 977-node 60 s
+    drop, in the metric coordinates r/s_r, z/s_z). Returns the nodes and their spacing."""
+    spacing = np.array([8.0, 1.0])
+    body = [(r, z) for r in (1.0, 2.0, 3.0) for z in range(6)]
+    wall = [(4.0, 0.0), (4.0, 1.0), (4.0, 2.0), (4.05, 3.0), (4.1, 4.0), (4.0, 5.0)]
+    rolled = [(4.35, 3.77), (4.35, 4.39), (4.34, 5.15)]
+    nodes = np.array(body + wall + rolled) * spacing
+    return nodes, np.tile(spacing, (len(nodes), 1))
+
+
+def parts(domain) -> int:
+    """Number of edge-connected parts of an α-shape's kept triangles."""
+    shapes = sys.modules["nem.geometry.alpha_shape"]
+    label = shapes.edge_connected_parts(domain.kept_index >= 0, oriented(domain.delaunay)[1])
+    return len(set(label[label >= 0]))
+
+
+def test_does_the_metric_alpha_shape_tie_a_rolled_rim_hanging_by_one_node(monkeypatch):
+    # a part of the domain that touches the rest at one node turns about it at no viscous
+    # cost (the solve moved such a rim 600x faster than the film); it is tied back by an edge
+    shapes = sys.modules["nem.geometry.alpha_shape"]
+    nodes, spacing = rolled_rim()
+    joined = alpha_shape(nodes, 1.5, spacing=spacing)
+    with monkeypatch.context() as patch:
+        patch.setattr(shapes, "_join_parts", lambda *args: None)
+        apart = alpha_shape(nodes, 1.5, spacing=spacing)
+    assert parts(apart) > 1  # the premise: the metric criterion alone leaves it hanging
+    assert parts(joined) == 1 and len(joined.orphans) == 0
+    added = {tuple(sorted(t)) for t in joined.triangles.tolist()} - {
+        tuple(sorted(t)) for t in apart.triangles.tolist()
+    }
+    assert 0 < len(added) <= shapes.JOIN_ROUNDS
+    # every triangle added passes the isotropic criterion at the coarser spacing (α·8 s_z)
+    radius2 = circumcircles(nodes, np.array(sorted(added)))[1]
+    assert np.all(radius2 <= (1.5 * 8.0) ** 2)
+    assert joined.volume > apart.volume
+
+
+def test_is_a_loose_triangle_joined_across_its_least_volume_edge_first():
+    shapes = sys.modules["nem.geometry.alpha_shape"]
+    r, z = np.meshgrid(np.arange(1.0, 7.0), np.arange(5.0))
+    nodes = np.column_stack([r.ravel() + 0.1 * np.sin(3 * z.ravel()), z.ravel()])
+    triangles, neighbours = oriented(triangulate(nodes))
+    island = int(np.argmin(np.linalg.norm(nodes[triangles].mean(axis=1) - [3.5, 2.0], axis=1)))
+    touching = np.isin(triangles, triangles[island]).any(axis=1)
+    keep = ~touching
+    keep[island] = True  # one triangle, its neighbours (and theirs at its nodes) dropped
+    assert len(set(shapes.edge_connected_parts(keep, neighbours)[keep])) == 2
+    none = keep.copy()
+    shapes._join_parts(none, nodes, triangles, neighbours, np.zeros(len(triangles)))
+    assert np.array_equal(none, keep)  # nothing small enough: nothing kept
+    joined = keep.copy()
+    shapes._join_parts(joined, nodes, triangles, neighbours, np.full(len(triangles), np.inf))
+    assert len(set(shapes.edge_connected_parts(joined, neighbours)[joined])) == 1
+    across = neighbours[island][neighbours[island] >= 0]
+    cheapest = across[np.argmin(triangle_volumes(nodes, triangles[across]))]
+    assert joined[cheapest]
 
 
 def test_is_the_metric_alpha_shape_the_isotropic_one_for_an_isotropic_spacing():

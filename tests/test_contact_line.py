@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from nem.geometry import alpha_shape
-from nem.solver.contact import CONTACT_LAND_SPACINGS, contact_line_landings, polygon_volume
+from nem.solver.contact import CONTACT_LAND_SPACINGS, contact_line_landings
+from nem.solver.volume import polygon_volume
 
 SPACING = 0.05
 

@@ -87,3 +87,34 @@ def test_the_report_is_the_same_in_process_and_on_one_or_two_workers(tmp_path):
     assert reports["two workers"] == reports["here"]
     header = (tmp_path / "two workers" / "index.md").read_text().splitlines()[2]
     assert "WORKERS=2" in header and "on 2 local Dask worker processes" in header
+
+
+def test_two_workers_share_the_studies_longest_first(monkeypatch):
+    """Longest-first list scheduling: the long study takes one worker, the short ones the other.
+
+    Fake studies (sleeps) on two in-process worker threads; a short study queued behind the long
+    one on its worker (what submitting all at once allowed) would share its worker.
+    """
+    import time
+
+    from verification import engine
+
+    seconds = {"long": 3.0, "short_a": 0.3, "short_b": 0.3, "short_c": 0.3}
+
+    def fake_study(name: str, quick: bool) -> engine.StudyResult:
+        time.sleep(seconds[name])
+        return engine.StudyResult(name, "ok", seconds[name], Report(None, quick=quick).part())
+
+    monkeypatch.setattr(engine, "run_study", fake_study)
+    monkeypatch.setattr(engine, "expected_wall", seconds.get)
+    from dask.distributed import Client, LocalCluster
+
+    from nem.sweep import engine as sweep_engine
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=False) as cluster:
+        monkeypatch.setattr(sweep_engine, "dask_client", lambda workers, scheduler: Client(cluster))
+        order = ["short_a", "long", "short_b", "short_c"]
+        results = engine.run_studies(order, True, workers=2)
+    assert [result.name for result in results] == order
+    where = {result.name: result.where for result in results}
+    assert where["long"] not in {where[name] for name in order if name != "long"}

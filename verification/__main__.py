@@ -74,7 +74,8 @@ def main(argv: list[str] | None = None) -> int:
         nonlocal finished
         finished += 1
         print(
-            f"[{finished}/{len(names)}] {result.name} {result.status} in {result.wall_s:.1f} s",
+            f"[{finished}/{len(names)}] {result.name} {result.status} in {result.wall_s:.1f} s "
+            f"({result.where})",
             file=sys.stderr,
             flush=True,
         )

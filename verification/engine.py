@@ -6,6 +6,12 @@ merges the results in the order of ``STUDIES``, so the report is the same whatev
 and the worker count (timings aside). On Dask, the studies expected to take longest start first
 (their wall times in the last full report, ``reports/figures.json``, only order the queue), and a
 worker that dies is replaced and its study run again (``distributed.scheduler.allowed-failures``).
+
+The client hands the cluster no more studies than it has worker threads: the next one is
+submitted when one finishes, so it goes to the worker that is free (longest-first list
+scheduling). Submitting all at once let the scheduler queue a long study behind another on one
+worker (``distributed.scheduler.worker-saturation`` 1.1 gives a one-thread worker two tasks)
+while the other worker ran out of work: a ``make verify WORKERS=2`` ran with one worker idle.
 """
 
 from __future__ import annotations
@@ -16,7 +22,7 @@ import time
 import traceback
 import uuid
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from importlib import import_module
 
 from verification.report import REPO, Report, ReportPart
@@ -30,6 +36,7 @@ class StudyResult:
     status: str
     wall_s: float
     part: ReportPart
+    where: str = "here"  # the Dask worker that ran it
 
 
 def run_study(name: str, quick: bool) -> StudyResult:
@@ -55,10 +62,12 @@ def _lost(name: str, reason: str) -> StudyResult:
 
 
 def _study_task(name: str, quick: bool, fingerprint: str) -> StudyResult:
+    from dask.distributed import get_worker
+
     from nem.sweep.engine import check_worker
 
     check_worker(fingerprint)
-    return run_study(name, quick)
+    return replace(run_study(name, quick), where=f"worker {get_worker().name}")
 
 
 def expected_wall(name: str) -> float:
@@ -97,25 +106,40 @@ def run_studies(
 
     from nem.sweep.engine import code_fingerprint, dask_client
 
+    waiting = sorted(names, key=expected_wall, reverse=True)
     done: dict[str, StudyResult] = {}
     with dask_client(workers, scheduler) as client:
-        futures = {
-            client.submit(
+        running = as_completed()
+        futures = {}
+
+        def submit_next() -> None:
+            name = waiting.pop(0)
+            future = client.submit(
                 _study_task,
                 name,
                 quick,
                 code_fingerprint(),
                 key=f"study-{name}-{uuid.uuid4().hex[:8]}",
-                priority=round(expected_wall(name)),
                 pure=False,
-            ): name
-            for name in names
-        }
-        for future in as_completed(futures):
-            name = futures[future]
+            )
+            futures[future] = name
+            running.add(future)
+
+        for _ in range(min(len(waiting), _worker_threads(client))):
+            submit_next()
+        for future in running:
+            name = futures.pop(future)
             try:
                 done[name] = future.result()
             except KilledWorker as error:
                 done[name] = _lost(name, f"its workers kept dying (dask KilledWorker): {error}")
             on_done(done[name])
+            while waiting and len(futures) < _worker_threads(client):
+                submit_next()
     return [done[name] for name in names]
+
+
+def _worker_threads(client) -> int:
+    """Threads of the cluster's workers now (at least 1: a cluster still starting gets one)."""
+    workers = client.scheduler_info()["workers"].values()
+    return max(1, sum(worker["nthreads"] for worker in workers))

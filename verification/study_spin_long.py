@@ -19,8 +19,9 @@ no better than x %).
 
 Reported per run: how far it got and why it stopped, steps (and rejected attempts), wall time,
 node count (against ≤ 3× the initial count), volume drift with its shares (the move of the
-carried triangles, the contact-line landings, node removal, and the rest: the α-shape keeping
-other triangles), the
+carried triangles, its correction where the scene asks for one (``time.volume_correction``: the
+move's own error, of order Δt³ per step, is put back on the free surface), the contact-line
+landings, node removal, and the rest: the α-shape keeping other triangles), the
 eigenvalue range of a; the orientation of the final film through its thickness at a few radii.
 """
 
@@ -177,6 +178,7 @@ def report_runs(report, runs: list[LongRun], quick: bool) -> None:
             "volume_drift": float(drift[-1]),
             "max_abs_volume_drift": float(np.abs(drift).max()),
             "volume_moved": run.share("volume_moved"),
+            "volume_corrected": run.share("volume_corrected"),
             "volume_contact": run.share("volume_contact"),
             "n_contact": int(run.column("n_contact").sum()),
             "volume_removed": run.share("volume_removed"),
@@ -227,6 +229,7 @@ def report_runs(report, runs: list[LongRun], quick: bool) -> None:
                 f"|volume drift| < {VOLUME_LIMIT:.0%}, ≤ {NODE_LIMIT:g}× the nodes, a physical): "
                 f"t = {t[-1]:.4g} s in {len(rec) - 1} steps and {run.wall_s:.0f} s; drift "
                 f"{drift[-1]:+.2e} (move {figures['volume_moved']:+.2e}, "
+                f"its correction {figures['volume_corrected']:+.2e}, "
                 f"{figures['n_contact']} contact-line landings {figures['volume_contact']:+.1e}, "
                 f"removal {figures['volume_removed']:+.2e}, "
                 f"α-shape {figures['volume_remeshed']:+.2e}); "

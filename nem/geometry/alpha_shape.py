@@ -13,6 +13,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
 from scipy.spatial import Delaunay
 
 from nem.errors import InputError
@@ -112,8 +114,10 @@ def alpha_shape(
         circumradius in the coordinates (r/s̄_r, z/s̄_z), s̄ the mean over its three vertices, is
         at most alpha; a node no kept triangle has keeps its Delaunay triangle of least scaled
         circumradius if that one's circumradius is at most alpha·max(s̄_r, s̄_z) (the isotropic
-        criterion at the coarser spacing; the rim of a thin film). With s_r = s_z = h
-        everywhere this is the criterion of ``h``.
+        criterion at the coarser spacing; the rim of a thin film), and a part of the domain
+        that touches the rest at one node or not at all is tied back by triangles that pass
+        that criterion (:func:`_join_parts`). With s_r = s_z = h everywhere this is the
+        criterion of ``h``.
     inside : array_like of bool, shape (n,), optional
         Nodes known to lie inside the fluid (a Lagrangian cloud's nodes off its free surface):
         every triangle with one of them as a vertex is kept, and only the triangles between
@@ -169,7 +173,9 @@ def alpha_shape(
         # never a flat triangle (infinite circumradius: qhull's slivers of collinear nodes)
         keep |= inner[all_tri].any(axis=1) & np.isfinite(radius2)
     if spacing is not None:
-        _keep_one_triangle_per_node(keep, x, all_tri, radius2, alpha * mean.max(axis=1))
+        coarse = alpha * mean.max(axis=1)
+        _keep_one_triangle_per_node(keep, x, all_tri, radius2, coarse)
+        _join_parts(keep, x, all_tri, all_nb, coarse)
     if not keep.any():
         smallest = float(np.sqrt(radius2.min()) / unit)
         digits = 10.0 ** (3 - np.floor(np.log10(smallest)))
@@ -247,6 +253,67 @@ def _keep_one_triangle_per_node(
     order = np.lexsort((radius2[tri], node))
     _, first = np.unique(node[order], return_index=True)
     keep[tri[order][first]] = True
+
+
+#: Rounds of :func:`_join_parts` (each keeps at most one triangle per detached part).
+JOIN_ROUNDS = 8
+
+
+def edge_connected_parts(keep: np.ndarray, neighbours: np.ndarray) -> np.ndarray:
+    """Label (per triangle, −1 for a dropped one) of the parts of the kept triangles, two
+    triangles in one part when a chain of kept triangles sharing edges joins them."""
+    kept = np.flatnonzero(keep)
+    index = np.full(len(keep), -1)
+    index[kept] = np.arange(len(kept))
+    t, k = np.nonzero(keep[:, None] & (neighbours >= 0))
+    other = neighbours[t, k]
+    joined = keep[other]
+    graph = coo_matrix(
+        (np.ones(joined.sum()), (index[t[joined]], index[other[joined]])),
+        shape=(len(kept), len(kept)),
+    )
+    label = np.full(len(keep), -1)
+    label[kept] = connected_components(graph, directed=False)[1]
+    return label
+
+
+def _join_parts(
+    keep: np.ndarray,
+    nodes: np.ndarray,
+    triangles: np.ndarray,
+    neighbours: np.ndarray,
+    coarse_radius: np.ndarray,
+) -> None:
+    """Tie every part of the domain but the largest (:func:`edge_connected_parts`) back to the
+    rest: keep the dropped triangle across one of its edges that adds the least volume, if its
+    circumradius is at most ``coarse_radius``; repeated until one part is left or none can grow.
+
+    A part that touches the rest at one node, or not at all, has a mechanism: it turns about
+    the node, or moves as a rigid body, at no viscous cost, and the solve moves it hundreds of
+    times faster than the film. Both happen at the rolled rim of a thin film on the 977-node
+    60 s drop (t = 6–7 s): three surface nodes s_z apart hung by one node, or came loose, since
+    the triangles that tied them to the film were slivers in the metric (circumradius 3.4
+    against α = 1.5, isotropic 0.25 s_r).
+    """
+    for _ in range(JOIN_ROUNDS):
+        label = edge_connected_parts(keep, neighbours)
+        sizes = np.bincount(label[keep])
+        if len(sizes) <= 1:
+            return
+        minor = np.flatnonzero(keep & (label != np.argmax(sizes)))
+        t, k = np.nonzero(neighbours[minor] >= 0)
+        part, candidate = label[minor[t]], neighbours[minor[t], k]
+        dropped = ~keep[candidate]
+        part, candidate = part[dropped], candidate[dropped]
+        if len(candidate):
+            _, radius2 = circumcircles(nodes, triangles[candidate])
+            small = radius2 <= coarse_radius[candidate] ** 2
+            part, candidate = part[small], candidate[small]
+        if not len(candidate):
+            return
+        order = np.lexsort((triangle_volumes(nodes, triangles[candidate]), part))
+        _, first = np.unique(part[order], return_index=True)
+        keep[candidate[order][first]] = True
 
 
 def _local_spacing(spacing, n: int) -> tuple[np.ndarray, float]:

@@ -271,6 +271,8 @@ class TimeOptions(Section):
     ``dt`` and at least ``dt_min``: the shear a node's cell takes (max |∇v| Δt <=
     ``shear_per_step``), the node displacement in local spacings (<= ``spacings_per_step``)
     and the change of the orientation tensor (max ‖Δa‖ <= ``orientation_per_step``).
+    ``volume_correction`` (NEM) moves the free surface after each move by what restores the
+    volume the step started with (``nem.solver.volume.restore_volume``).
     """
 
     SECTION: ClassVar[str] = "time"
@@ -290,6 +292,8 @@ class TimeOptions(Section):
         Choice(ORIENTATION_METHODS, optional=True), default=None
     )
     position_update: str = rule_field(Choice(POSITION_UPDATES), default="euler")
+    # NEM: restore the boundary polygon's volume after each move (``nem.solver.volume``)
+    volume_correction: bool = rule_field(Flag(), default=False)
 
     def _cross_check(self) -> None:
         if (self.steps is None) == (self.end is None):

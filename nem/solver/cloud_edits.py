@@ -18,7 +18,8 @@ from nem.geometry import alpha_shape
 from nem.geometry.alpha_shape import AlphaShape
 from nem.interp import sibson
 from nem.solver import cloud
-from nem.solver.contact import CROWD_SPACINGS, contact_line_landings, polygon_volume
+from nem.solver.contact import CROWD_SPACINGS, contact_line_landings
+from nem.solver.volume import polygon_volume
 
 # Per-node arrays that insertion extends and removal thins (and the carried velocities).
 NODE_ARRAYS = ("nodes", "inside", "a", "layers", "target", "on_plate", "on_axis", "on_lateral")
@@ -29,7 +30,8 @@ REMOVAL_VOLUME_RTOL = 1e-4
 
 def cloud_record() -> dict:
     """What one step did to the cloud, and the volume change [m³] it split into: the move
-    (the last domain's triangles carried), the contact-line landings (zero but for round-off:
+    (the last domain's triangles carried), its correction (``time.volume_correction``), the
+    contact-line landings (zero but for round-off:
     they keep the volume by construction), the removal, and the rest (the new α-shape keeps
     other triangles: re-triangulation, insertion, the changed spacing); nothing yet.
     """
@@ -38,6 +40,7 @@ def cloud_record() -> dict:
         "n_removed": 0,
         "n_contact": 0,
         "volume_moved": 0.0,
+        "volume_corrected": 0.0,
         "volume_contact": 0.0,
         "volume_removed": 0.0,
         "volume_remeshed": 0.0,

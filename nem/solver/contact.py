@@ -133,12 +133,6 @@ def contact_line_landings(
     return np.asarray(x, dtype=np.intp), np.asarray(c, dtype=np.intp), np.asarray(u)
 
 
-def polygon_volume(nodes: NDArray, edges: NDArray) -> float:
-    """Volume 2π ∫ r dA inside the oriented boundary ``edges``: 2π ∮ r²/2 dz (Green)."""
-    (r0, z0), (r1, z1) = nodes[edges[:, 0]].T, nodes[edges[:, 1]].T
-    return float(np.pi * np.sum((z1 - z0) * (r0 * r0 + r0 * r1 + r1 * r1)) / 3.0)
-
-
 def _volume_keeping_radius(a: NDArray, x: NDArray, b: NDArray) -> float | None:
     """The root u nearest r_x of ∫_(a, (u, 0), b) r dA = ∫_(a, x, b) r dA (None if none).
 

@@ -24,6 +24,7 @@ from numpy.typing import NDArray
 
 from nem import exact
 from nem.errors import BlowUp, InputError, StepRejected
+from nem.geometry.alpha_shape import ON_FREE
 from nem.geometry.boundary import nearest_distances, on_line, plate_and_axis
 from nem.geometry.delaunay import nodal_spacing, triangle_volumes
 from nem.io import Snapshot, header_for
@@ -49,6 +50,7 @@ from nem.solver.timestep import (
     proposed_step,
     travel,
 )
+from nem.solver.volume import restore_volume
 
 # A step whose solve gives a node this many times the fastest speed of the step before is
 # refused: Stokes flow changes smoothly with the geometry, and a jump is a node the cloud holds
@@ -260,6 +262,8 @@ class NemStepper(CloudEdits):
         # the fluid volume the move alone gives: the last domain's triangles, carried
         moved = 2.0 * np.pi * float(np.sum(triangle_volumes(self.nodes, start_domain.triangles)))
         self.cloud_record = cloud_record()
+        if self.scene.time.volume_correction:
+            self._restore_volume(start, start_domain, moved)
         retired = self._advance_contact_line(start_domain)
         if self.scene.nem.split_length > 0.0:
             self._split_long_edges(start, start_domain)
@@ -275,6 +279,7 @@ class NemStepper(CloudEdits):
             "volume_moved": moved - start_domain.volume,
             "volume_remeshed": self.domain.volume
             - moved
+            - r["volume_corrected"]
             - r["volume_contact"]
             - r["volume_removed"],
         }
@@ -370,6 +375,18 @@ class NemStepper(CloudEdits):
             mass=mass,
             linear=self.linear,
         )
+
+    def _restore_volume(self, start: NDArray, start_domain, moved: float) -> None:
+        """Move the free surface back to the volume the step started with
+        (``volume.restore_volume``), each free node off the plate in proportion to the square
+        of its displacement this step; the change is recorded (``volume_corrected``)."""
+        free = (start_domain.node_flags & ON_FREE).astype(bool) & ~self.on_plate
+        weight = np.where(free, np.sum((self.nodes - start) ** 2, axis=1), 0.0)
+        edges = start_domain.boundary_edges
+        self.nodes = restore_volume(self.nodes, edges, start_domain.volume, weight, self.on_axis)
+        carried = triangle_volumes(self.nodes, start_domain.triangles)
+        corrected = 2.0 * np.pi * float(np.sum(carried))
+        self.cloud_record = {**self.cloud_record, "volume_corrected": corrected - moved}
 
     def _check_speed_jump(self, before: float) -> None:
         """Refuse (BlowUp) a solve whose fastest node is SPEED_JUMP × ``before`` or more."""
