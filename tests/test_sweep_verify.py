@@ -92,8 +92,9 @@ def test_the_report_is_the_same_in_process_and_on_one_or_two_workers(tmp_path):
 def test_two_workers_share_the_studies_longest_first(monkeypatch):
     """Longest-first list scheduling: the long study takes one worker, the short ones the other.
 
-    Fake studies (sleeps) on two in-process worker threads; a short study queued behind the long
-    one on its worker (what submitting all at once allowed) would share its worker.
+    Fake studies (sleeps) on two in-process worker threads: a short study queued on the long
+    one's worker would run there after it. (The scheduler also placed them so when every study
+    was submitted at once: this holds the schedule, it did not reproduce the idle worker.)
     """
     import time
 

@@ -9,9 +9,10 @@ worker that dies is replaced and its study run again (``distributed.scheduler.al
 
 The client hands the cluster no more studies than it has worker threads: the next one is
 submitted when one finishes, so it goes to the worker that is free (longest-first list
-scheduling). Submitting all at once let the scheduler queue a long study behind another on one
-worker (``distributed.scheduler.worker-saturation`` 1.1 gives a one-thread worker two tasks)
-while the other worker ran out of work: a ``make verify WORKERS=2`` ran with one worker idle.
+scheduling), and no worker holds a second study while another has none. With every study
+submitted at once the placement was the scheduler's, and a full ``make verify WORKERS=2`` ran
+with one worker idle (not reproduced in isolation: a test with sleeping studies was scheduled
+well either way).
 """
 
 from __future__ import annotations
@@ -125,8 +126,11 @@ def run_studies(
             futures[future] = name
             running.add(future)
 
-        for _ in range(min(len(waiting), _worker_threads(client))):
-            submit_next()
+        def fill() -> None:
+            while waiting and len(futures) < _worker_threads(client):
+                submit_next()
+
+        fill()
         for future in running:
             name = futures.pop(future)
             try:
@@ -134,8 +138,7 @@ def run_studies(
             except KilledWorker as error:
                 done[name] = _lost(name, f"its workers kept dying (dask KilledWorker): {error}")
             on_done(done[name])
-            while waiting and len(futures) < _worker_threads(client):
-                submit_next()
+            fill()
     return [done[name] for name in names]
 
 

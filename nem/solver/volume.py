@@ -15,8 +15,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-#: Newton iterations of :func:`restore_volume` (the volume is cubic in the amount; the second
-#: already meets round-off for the corrections of a step, ~1e-4 V).
+#: Newton iterations of :func:`restore_volume` (the volume is cubic in the amount; three meet
+#: round-off, 1e-14 V, on the test's perturbation of more than 1e-3 V).
 NEWTON_ITERATIONS = 3
 
 
