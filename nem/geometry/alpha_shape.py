@@ -240,19 +240,28 @@ def _keep_one_triangle_per_node(
     covered = np.zeros(len(nodes), dtype=bool)
     covered[triangles[keep].ravel()] = True
     candidates = np.flatnonzero(~keep & ~covered[triangles].all(axis=1))
-    if not len(candidates):
-        return
-    _, physical2 = circumcircles(nodes, triangles[candidates])
-    candidates = candidates[physical2 <= coarse_radius[candidates] ** 2]
-    if not len(candidates):
-        return
+    candidates = candidates[_coarse_enough(nodes, triangles, candidates, coarse_radius)]
     node = triangles[candidates].ravel()
     tri = np.repeat(candidates, 3)
     left_out = ~covered[node]
-    node, tri = node[left_out], tri[left_out]
-    order = np.lexsort((radius2[tri], node))
-    _, first = np.unique(node[order], return_index=True)
-    keep[tri[order][first]] = True
+    _keep_least(keep, tri[left_out], node[left_out], radius2[tri[left_out]])
+
+
+def _coarse_enough(nodes, triangles, candidates, coarse_radius) -> np.ndarray:
+    """Which ``candidates`` have a circumradius of at most ``coarse_radius`` (bool mask)."""
+    if not len(candidates):
+        return np.zeros(0, dtype=bool)
+    _, radius2 = circumcircles(nodes, triangles[candidates])
+    return radius2 <= coarse_radius[candidates] ** 2
+
+
+def _keep_least(keep: np.ndarray, candidate, group, cost) -> None:
+    """Keep, in each ``group``, its ``candidate`` triangle of least ``cost``."""
+    if not len(candidate):
+        return
+    order = np.lexsort((cost, group))
+    _, first = np.unique(group[order], return_index=True)
+    keep[candidate[order][first]] = True
 
 
 #: Rounds of :func:`_join_parts` (each keeps at most one triangle per detached part).
@@ -305,15 +314,11 @@ def _join_parts(
         part, candidate = label[minor[t]], neighbours[minor[t], k]
         dropped = ~keep[candidate]
         part, candidate = part[dropped], candidate[dropped]
-        if len(candidate):
-            _, radius2 = circumcircles(nodes, triangles[candidate])
-            small = radius2 <= coarse_radius[candidate] ** 2
-            part, candidate = part[small], candidate[small]
+        small = _coarse_enough(nodes, triangles, candidate, coarse_radius)
+        part, candidate = part[small], candidate[small]
         if not len(candidate):
             return
-        order = np.lexsort((triangle_volumes(nodes, triangles[candidate]), part))
-        _, first = np.unique(part[order], return_index=True)
-        keep[candidate[order][first]] = True
+        _keep_least(keep, candidate, part, triangle_volumes(nodes, triangles[candidate]))
 
 
 def _local_spacing(spacing, n: int) -> tuple[np.ndarray, float]:
