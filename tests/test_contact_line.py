@@ -4,7 +4,10 @@ import numpy as np
 import pytest
 
 from nem.geometry import alpha_shape
+from nem.scene import load_scene
+from nem.solver import cloud_edits
 from nem.solver.contact import CONTACT_LAND_SPACINGS, contact_line_landings
+from nem.solver.stepper import NemStepper
 from nem.solver.volume import polygon_volume
 
 SPACING = 0.05
@@ -55,3 +58,25 @@ def test_does_a_node_stay_until_it_is_low_and_past_the_contact_node(rolled, why)
     nodes, domain, on_plate = _film_with_a_rolled_edge(rolled)
     x, _, _ = contact_line_landings(nodes, domain, on_plate, np.full(len(nodes), SPACING))
     assert len(x) == 0, why
+
+
+@pytest.mark.parametrize("spacing, lands", [("local", True), ("initial", False)])
+def test_are_contact_lines_advanced_only_where_the_cloud_follows_the_film(
+    monkeypatch, spacing, lands
+):
+    # with one spacing everywhere a thin lamella is below half of it node by node (the impact
+    # sweep), so the step looks for rolling nodes only with the local spacing rule
+    calls = []
+
+    def recorded(*args):
+        calls.append(args)
+        return contact_line_landings(*args)
+
+    monkeypatch.setattr(cloud_edits, "contact_line_landings", recorded)
+    scene = load_scene("scenes/paper_drop_60s.toml").with_overrides(
+        {"geometry.nodes": 200, "suspension.Np": 0.0, "nem.spacing": spacing}
+    )
+    stepper = NemStepper(scene)
+    stepper.solve()
+    stepper.advance(0.05)
+    assert bool(calls) == lands

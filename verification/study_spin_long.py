@@ -23,6 +23,7 @@ carried triangles, its correction where the scene asks for one (``time.volume_co
 move's own error, of order Δt³ per step, is put back on the free surface), the contact-line
 landings, node removal, and the rest: the α-shape keeping other triangles), the
 eigenvalue range of a; the orientation of the final film through its thickness at a few radii.
+The orientation is evolved where it acts on the flow, N_p = 7 (the Newtonian run skips it).
 """
 
 from __future__ import annotations
@@ -138,7 +139,9 @@ def sweep(quick: bool) -> list[LongRun]:
     base = load_scene(SCENE).with_overrides({"geometry.nodes": nodes, "time.end": end})
     runs = []
     for Np in (0.0, 7.0):
-        scene = base.with_overrides({"suspension.Np": Np, "output.orientation": True})
+        # a is evolved (and its change per step bounds Δt) where it acts on the flow, N_p > 0: the
+        # Newtonian run skips it (1155 steps to t = 48.7 s with a, 841 to 60 s without)
+        scene = base.with_overrides({"suspension.Np": Np, "output.orientation": Np > 0})
         runs.append(_run(f"NEM, N_p = {Np:g}", f"spin_long.nem.np_{Np:g}", scene, "nem"))
     for solver in fem:
         key = f"spin_long.{solver.replace('-', '_')}"
@@ -193,6 +196,7 @@ def report_runs(report, runs: list[LongRun], quick: bool) -> None:
         for name, value in figures.items():
             report.figure(f"{run.key}.{name}", value)
         physical = figures["min_eig_a"] >= -EIG_TOL and figures["max_eig_a"] <= 1 + EIG_TOL
+        evolved = run.solver == "nem" and run.Np > 0.0
         rows.append(
             [
                 run.label,
@@ -208,7 +212,7 @@ def report_runs(report, runs: list[LongRun], quick: bool) -> None:
                 figures["volume_drift"],
                 figures["volume_removed"],
                 f"{figures['n_nodes_start']} → {figures['n_nodes_max']} (×{n.max() / n[0]:.2f})",
-                "yes" if physical else "**no**",
+                ("yes" if physical else "**no**") if evolved else "not evolved",
             ]
         )
         counts = {}
@@ -302,7 +306,7 @@ def plot_runs(report, plt, runs: list[LongRun]) -> None:
     report.plot(fig, "spin_long_history.png", "Long spin: h_axis(t), Δt(t), node count(t)")
     plt.close(fig)
 
-    finals = [run for run in runs if run.final]
+    finals = [run for run in runs if run.final and run.Np > 0.0]
     if not finals:
         return
     fig, axes = plt.subplots(1, 2, figsize=(11, 4))

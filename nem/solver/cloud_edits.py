@@ -138,7 +138,17 @@ class CloudEdits:
         than CROWD_SPACINGS initial spacings (the two would nearly coincide), unless it is also
         on the axis. The volume of the boundary polygon the step started from, moved, changes by
         round-off only; that change is recorded (``volume_contact``).
+
+        Only where the cloud follows the film (``nem.spacing = "local"``): s_z then measures the
+        layer nearest the plate. With one spacing everywhere, a spreading lamella thinner than
+        half of it lands node by node, each pulled back up to 1.2 spacings towards the contact
+        node, until the tip hangs with no plate node under it (the impact sweep at Re = 200 and
+        300 stopped at steps 22 and 47 by an α-shape orphan; without landings Re = 300 runs its
+        300 steps and Re = 200 stops at step 210, as it did before landings existed). Contact
+        there is ``contact.land``'s.
         """
+        if not self.spacing_rule.local:
+            return np.zeros(0, dtype=np.intp)
         x, c, u = contact_line_landings(self.nodes, start_domain, self.on_plate, self.target[:, 1])
         if not len(x):
             return np.zeros(0, dtype=np.intp)
