@@ -94,6 +94,10 @@ MALFORMED = [
     (variant(geometry__lateral="exact_traction"), "geometry.lateral"),
     (variant(geometry={**FILM, "width": 2e-3}), "geometry.width"),
     (variant(geometry={**FILM, "lateral": "periodic"}), "geometry.lateral"),
+    (
+        variant(geometry={**FILM, "lateral": "exact_traction"}, time__volume_correction=True),
+        "time.volume_correction",
+    ),
     (variant(output={"vtk": 1}), "output.vtk"),
     (variant(output={"every": 0}), "output.every"),
     (variant(output={"orientation": "yes"}), "output.orientation"),

@@ -429,6 +429,16 @@ class Scene(Section):
                 field="time.orientation_method",
             ) from None
 
+    def _check_volume_correction(self) -> None:
+        """The correction keeps the fluid's volume: only where no fluid crosses the boundary."""
+        if self.time.volume_correction and self.geometry.lateral != "free":
+            raise SceneError(
+                "time.volume_correction = true is not allowed with geometry.lateral = "
+                f"{show(self.geometry.lateral)}: fluid crosses the lateral boundary, so its volume "
+                'is not conserved; set geometry.lateral = "free" or time.volume_correction = false',
+                field="time.volume_correction",
+            )
+
     def _check_inertia(self) -> None:
         """Inertia needs a non-rotating frame; an initial velocity or a gap needs inertia."""
         inertial = self.inertia.enabled
@@ -457,6 +467,7 @@ class Scene(Section):
     def _cross_check(self) -> None:
         self._check_orientation_method()
         self._check_inertia()
+        self._check_volume_correction()
 
     def to_dict(self) -> dict[str, Any]:
         """The resolved scene, JSON-able, SI (omega in rad/s, k not aspect_ratio)."""
