@@ -120,42 +120,6 @@ def test_is_a_loose_triangle_joined_across_its_least_volume_edge_first():
     assert joined[cheapest]
 
 
-def _ring(corners, clockwise=False):
-    """The closed boundary segments (k, 2, 2) through ``corners`` in order."""
-    c = np.asarray(corners, dtype=float)[:: -1 if clockwise else 1]
-    return np.stack([c, np.roll(c, -1, axis=0)], axis=1)
-
-
-def test_are_points_within_a_boundary_with_a_hole_by_its_crossing_number():
-    shapes = sys.modules["nem.geometry.alpha_shape"]
-    square = _ring([(0, 0), (4, 0), (4, 4), (0, 4)])
-    hole = _ring([(1, 1), (3, 1), (3, 3), (1, 3)], clockwise=True)
-    points = np.array([[0.5, 0.5], [2.0, 2.0], [3.5, 2.1], [5.0, 2.0], [-1.0, 2.0], [2.0, 4.5]])
-    inside = shapes.within(points, np.concatenate([square, hole]))
-    assert inside.tolist() == [True, False, True, False, False, False]
-
-
-def test_does_a_carried_region_keep_the_air_under_a_lip_out_of_the_alpha_shape():
-    # a film on [0, 1] × [0, 0.3] (spacing 0.05) with air between the plate and the first row
-    # for r in [0.4, 0.6]: the α-shape closes the slit (its triangles are small), the region
-    # the fluid was carried to keeps it open (with the isotropic h: no rim rescue, which would
-    # keep a triangle at each plate node in the slit, since nothing else has one)
-    h = 0.05
-    r, z = np.meshgrid(np.arange(0.0, 1.0 + 1e-9, h), np.arange(0.0, 0.3 + 1e-9, h))
-    nodes = np.column_stack([r.ravel(), z.ravel()])
-    assert np.isclose(alpha_shape(nodes, 1.5, h=h).area, 0.3)
-    region = np.concatenate(
-        [
-            _ring([(0, 0), (1, 0), (1, 0.3), (0, 0.3)]),
-            _ring([(0.4, 0), (0.6, 0), (0.6, h), (0.4, h)], clockwise=True),
-        ]
-    )
-    carried = alpha_shape(nodes, 1.5, h=h, region=region)
-    assert abs(carried.area - (0.3 - 0.2 * h)) <= 1e-12
-    in_slit = np.flatnonzero((nodes[:, 1] == 0.0) & (nodes[:, 0] > 0.41) & (nodes[:, 0] < 0.59))
-    assert carried.orphans.tolist() == in_slit.tolist()
-
-
 def test_is_the_metric_alpha_shape_the_isotropic_one_for_an_isotropic_spacing():
     nodes = initial_nodes(load_scene("scenes/paper_drop.toml").geometry)
     h = 4e-5

@@ -94,7 +94,6 @@ def alpha_shape(
     h: float | None = None,
     spacing=None,
     inside=None,
-    region=None,
 ) -> AlphaShape:
     """α-shape of a node cloud: Delaunay triangles with circumradius <= α·h.
 
@@ -123,13 +122,6 @@ def alpha_shape(
         Nodes known to lie inside the fluid (a Lagrangian cloud's nodes off its free surface):
         every triangle with one of them as a vertex is kept, and only the triangles between
         surface nodes are judged by their circumradius, so no hole opens inside the fluid.
-    region : array_like, shape (k, 2, 2), optional
-        Segments of a closed boundary the fluid is known to lie in (a Lagrangian cloud's last
-        boundary, carried by the move; holes allowed): a triangle at a surface node whose
-        centroid lies outside it is not fluid, whatever its circumradius (:func:`within`; the
-        rim rescue and the tie-back may still keep one, for a node or a part otherwise left
-        out). So the α-shape neither closes the air under a rolled rim when the lip comes
-        within α of the plate, nor caps a dip of the surface over a node just below it.
 
     Returns
     -------
@@ -180,11 +172,6 @@ def alpha_shape(
             raise InputError(f"inside must have shape ({len(x)},), got {inner.shape}")
         # never a flat triangle (infinite circumradius: qhull's slivers of collinear nodes)
         keep |= inner[all_tri].any(axis=1) & np.isfinite(radius2)
-    if region is not None:
-        judged = keep & ~inner[all_tri].all(axis=1) if inside is not None else keep.copy()
-        t = np.flatnonzero(judged)
-        outside = ~within(x[all_tri[t]].mean(axis=1), np.asarray(region, dtype=float))
-        keep[t[outside]] = False
     if spacing is not None:
         coarse = alpha * mean.max(axis=1)
         _keep_one_triangle_per_node(keep, x, all_tri, radius2, coarse)
@@ -231,17 +218,6 @@ def alpha_shape(
         delaunay=tri,
         kept_index=_frozen(kept_index),
     )
-
-
-def within(points: np.ndarray, segments: np.ndarray) -> np.ndarray:
-    """Which ``points`` (m, 2) lie inside the closed boundary made of ``segments`` (k, 2, 2):
-    an odd number of segments crosses the ray from the point towards +r (crossing number)."""
-    (r0, z0), (r1, z1) = segments[:, 0].T, segments[:, 1].T
-    pr, pz = points[:, :1], points[:, 1:]
-    spans = (z0 <= pz) != (z1 <= pz)  # (m, k): the segment spans the point's height
-    with np.errstate(divide="ignore", invalid="ignore"):
-        at = r0 + (pz - z0) * (r1 - r0) / (z1 - z0)
-    return (np.count_nonzero(spans & (at > pr), axis=1) % 2) == 1
 
 
 def _keep_one_triangle_per_node(

@@ -55,9 +55,7 @@ class CloudEdits:
     ) -> AlphaShape:
         """α-shape of ``nodes`` against their target spacing; BlowUp if the film tore."""
         try:
-            domain = alpha_shape(
-                nodes, self.scene.nem.alpha, spacing=target, inside=inside, region=self.region
-            )
+            domain = alpha_shape(nodes, self.scene.nem.alpha, spacing=target, inside=inside)
         except InputError as exc:
             raise BlowUp(f"α-shape failed: {exc}") from exc
         if len(domain.orphans):
@@ -116,11 +114,7 @@ class CloudEdits:
         a 300-node drop at t = 8 s). New nodes inside the fluid keep their triangles anyway.
         """
         domain = alpha_shape(
-            self.nodes,
-            self.scene.nem.alpha,
-            spacing=self.target,
-            inside=self.inside,
-            region=self.region,
+            self.nodes, self.scene.nem.alpha, spacing=self.target, inside=self.inside
         )
         if not len(domain.orphans):
             return
@@ -201,9 +195,7 @@ class CloudEdits:
         keep = np.ones(n, dtype=bool)
         keep[gone] = False
         inside = self.inside
-        before = alpha_shape(
-            self.nodes, self.scene.nem.alpha, spacing=self.target, inside=inside, region=self.region
-        )
+        before = alpha_shape(self.nodes, self.scene.nem.alpha, spacing=self.target, inside=inside)
         try:
             after = self._alpha_shape(
                 self.nodes[keep], self.target[keep], None if inside is None else inside[keep]

@@ -63,7 +63,6 @@ SPEED_JUMP = 100.0
 STATE = (
     "nodes",
     "inside",
-    "region",
     "a",
     "layers",
     "target",
@@ -113,9 +112,6 @@ class NemStepper(CloudEdits):
         # nodes off the free surface of the last domain: with the local spacing, triangles at
         # them are kept whatever their size (no hole opens inside a Lagrangian film)
         self.inside: NDArray | None = None
-        # the boundary the move carried the last domain's to (segments): with the local
-        # spacing, the step's α-shape keeps no surface triangle outside it (alpha_shape(region))
-        self.region: NDArray | None = None
         self.a = np.broadcast_to(np.eye(3) / 3.0, (n, 3, 3)).copy()
         # the nodes' velocities of the last steps (inertia only; set by the first solve)
         self.history: inertia.VelocityHistory | None = None
@@ -269,14 +265,11 @@ class NemStepper(CloudEdits):
         if self.scene.time.volume_correction:
             self._restore_volume(start, start_domain, moved)
         retired = self._advance_contact_line(start_domain)
-        if self.spacing_rule.local:
-            self.region = self.nodes[start_domain.boundary_edges]
         if self.scene.nem.split_length > 0.0:
             self._split_long_edges(start, start_domain)
         if self.scene.nem.remove_length > 0.0 or len(waiting) or len(retired):
             self._remove_crowded(start_domain, waiting, retired)
         self.solve(dt)
-        self.region = None
         self._check_speed_jump(fastest)
         if self.history is not None:
             self.history = self.history.advanced(self.solution.velocity, dt)
