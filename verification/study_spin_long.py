@@ -196,7 +196,7 @@ def report_runs(report, runs: list[LongRun], quick: bool) -> None:
         for name, value in figures.items():
             report.figure(f"{run.key}.{name}", value)
         physical = figures["min_eig_a"] >= -EIG_TOL and figures["max_eig_a"] <= 1 + EIG_TOL
-        evolved = run.solver == "nem" and run.Np > 0.0
+        evolved = run.Np > 0.0  # the FEM runs spin the base scene, N_p = 7
         rows.append(
             [
                 run.label,
