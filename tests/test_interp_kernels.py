@@ -159,7 +159,7 @@ def test_the_solvers_own_points_with_containing(family):
     nodes, domain = drop_cloud()
     calls = []
 
-    def recording(nodes, points, domain, *, containing=None):
+    def recording(nodes, points, domain, *, containing=None, gradients=True):
         calls.append((points, containing))
         return fn(nodes, points, domain, containing=containing)
 
@@ -174,6 +174,35 @@ def test_the_solvers_own_points_with_containing(family):
             strict=True,
         ):
             assert (a != b).nnz == 0 or np.abs((a - b).data).max() < 1e-13
+
+
+@pytest.mark.parametrize("family", FAMILIES)
+@pytest.mark.parametrize("name", CLOUDS + ["drop"])
+def test_values_alone_are_the_values_with_gradients(family, name):
+    """gradients=False skips the gradient terms and the exact quotient: are the values the
+    same rows (pattern and φ to round-off), at located points and at the solver's own points
+    with their triangles, and are the gradients left out (None)?"""
+    fn, _ = FAMILIES[family]
+    if name == "drop":
+        nodes, domain = drop_cloud()
+        calls = []
+
+        def recording(nodes, points, domain, *, containing=None, gradients=True):
+            calls.append((points, containing))
+            return fn(nodes, points, domain, containing=containing, gradients=gradients)
+
+        scni_rule(domain, recording, cells="piece")
+        cases = [(domain, p, c) for p, c in calls]
+    else:
+        nodes, domain, points, _ = cloud(name)
+        cases = [(domain, points, None)]
+    for domain, points, containing in cases:
+        full = fn(nodes, points, domain, containing=containing)
+        alone = fn(nodes, points, domain, containing=containing, gradients=False)
+        assert alone.dr is None and alone.dz is None
+        assert np.array_equal(alone.values.indptr, full.values.indptr)
+        assert np.array_equal(alone.values.indices, full.values.indices)
+        assert np.abs(alone.values.data - full.values.data).max() < 1e-14
 
 
 def test_centre_of_a_regular_polygon_has_equal_coordinates():

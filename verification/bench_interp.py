@@ -11,6 +11,8 @@ best of ``--repeat`` calls after a warm-up, with ``numba.set_num_threads(1)`` an
   ``scni_rule(domain, shape, cells="piece")`` (the default sscni: segment Gauss points on the
   medians and triangle edges, and the piece centroids), with the containing triangle the rule
   passes (``containing=``), recorded from the rule's own calls.
+- **containing_values**: the same points, values only (``gradients=False``): what sscni asks
+  for, since its smoothed gradients need φ alone.
 - **jittered**: for 10³, 10⁴ and 10⁵ nodes (``--sizes``), a jittered grid on the unit square,
   its α-shape (α = 2) built once, random points inside the domain; beside
   ``scipy.interpolate.LinearNDInterpolator`` on the prebuilt triangulation (values only, the floor
@@ -83,7 +85,7 @@ def solver_points(domain) -> tuple[np.ndarray, np.ndarray]:
     """The points, and their containing triangles, at which sscni evaluates shape functions."""
     calls = []
 
-    def recording(nodes, points, domain, *, containing=None):
+    def recording(nodes, points, domain, *, containing=None, gradients=True):
         calls.append((np.asarray(points), np.asarray(containing)))
         return sibson(nodes, points, domain, containing=containing)
 
@@ -138,16 +140,23 @@ def goal(n_nodes: int, n_points: int, repeat: int) -> dict:
         repeat,
     )
     pts, tri = solver_points(domain)
-    containing = rates(
-        {k: (lambda f=f: f(nodes, pts, domain, containing=tri)) for k, f in FAMILIES.items()},
-        len(pts),
-        repeat,
+    containing, values_only = (
+        rates(
+            {
+                k: (lambda f=f, g=gradients: f(nodes, pts, domain, containing=tri, gradients=g))
+                for k, f in FAMILIES.items()
+            },
+            len(pts),
+            repeat,
+        )
+        for gradients in (True, False)
     )
     return {
         "nodes": len(nodes),
         "triangles": len(domain.triangles),
         "located": {"points": n_points, "points_per_s": located},
         "containing": {"points": len(pts), "points_per_s": containing},
+        "containing_values": {"points": len(pts), "points_per_s": values_only},
     }
 
 
@@ -235,14 +244,14 @@ def table(results: list[dict]) -> str:
 
 
 def goal_table(g: dict) -> str:
-    lines = [f"{'row':<12} {'points':>7} | {'':<8} {'1 thread cpu':>12} {'wall':>9} | "
+    lines = [f"{'row':<17} {'points':>7} | {'':<8} {'1 thread cpu':>12} {'wall':>9} | "
              f"{'2 threads cpu':>13} {'wall':>9}"]  # fmt: skip
-    for row in ("located", "containing"):
+    for row in ("located", "containing", "containing_values"):
         for fam in FAMILIES:
             r = g[row]["points_per_s"]
             one, two = r[f"{fam}_1t"], r[f"{fam}_2t"]
             lines.append(
-                f"{row:<12} {g[row]['points']:>7} | {fam:<8} {one['per_cpu_s']:>12.3g} "
+                f"{row:<17} {g[row]['points']:>7} | {fam:<8} {one['per_cpu_s']:>12.3g} "
                 f"{one['per_wall_s']:>9.3g} | {two['per_cpu_s']:>13.3g} {two['per_wall_s']:>9.3g}"
             )
     return "\n".join(lines)

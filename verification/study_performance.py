@@ -101,6 +101,17 @@ def goals(report: Report) -> tuple[dict, dict | None]:
                     _verdict(rate, GOALS[row], larger_is_better=True),
                 ]
             )
+    for family in bench_interp.FAMILIES:
+        rate = g["containing_values"]["points_per_s"][f"{family}_1t"]["per_cpu_s"]
+        report.figure(f"performance.containing_values.{family}_points_per_cpu_s", rate)
+        rows.append(
+            [
+                f"{family}, values only at the solver's points (what sscni evaluates)",
+                f"{rate:.3g} pts/s",
+                "(no goal)",
+                "—",
+            ]
+        )
     for key, what in (
         ("paper_drop_warm_s", "`nem run scenes/paper_drop.toml --no-progress`, warm"),
         ("imports_s", "its imports (nem.cli, driver, stepper), warm"),

@@ -36,7 +36,9 @@ CAVITY_CAPACITY = 32
 ENTRIES_PER_POINT = 8
 
 
-def rows(family: int, mesh: tuple, points: np.ndarray, located: np.ndarray) -> tuple:
+def rows(
+    family: int, mesh: tuple, points: np.ndarray, located: np.ndarray, gradients: bool = True
+) -> tuple:
     """CSR (indptr, indices, values, grad_r, grad_z) of the shape functions at located points.
 
     Parameters
@@ -47,15 +49,20 @@ def rows(family: int, mesh: tuple, points: np.ndarray, located: np.ndarray) -> t
         k, or −1), and their circles (:func:`~nem.interp._cavity.circumcircles`).
     points : (N, 2) float64
     located : (N,) int64, a triangle of ``mesh`` holding each point (to ``LOCATE_TOL``).
+    gradients : False: values only (grad_r and grad_z come back empty), for the callers that
+        need φ alone (SCNI's boundary points, interpolation onto new nodes): the cavity is the
+        same, the gradient terms and the exact quotient are skipped.
     """
     n = len(points)
     indptr = np.zeros(n + 1, dtype=np.int64)
-    out = _output(ENTRIES_PER_POINT * n + 16)
+    out = _output(ENTRIES_PER_POINT * n + 16, gradients)
     capacity = CAVITY_CAPACITY
     work = _work(capacity)
     first = 0
     while True:
-        first, status = evaluate(family, mesh, points, located, first, *work, indptr, *out)
+        first, status = evaluate(
+            family, gradients, mesh, points, located, first, *work, indptr, *out
+        )
         if status == DONE:
             break
         if status == SCRATCH_FULL:
@@ -74,8 +81,9 @@ def _doubled(a: np.ndarray, used: int) -> np.ndarray:
     return out
 
 
-def _output(size: int) -> tuple:
-    return (np.empty(size, dtype=np.int32), np.empty(size), np.empty(size), np.empty(size))
+def _output(size: int, gradients: bool) -> tuple:
+    grad = size if gradients else 0
+    return (np.empty(size, dtype=np.int32), np.empty(size), np.empty(grad), np.empty(grad))
 
 
 def _work(capacity: int) -> tuple:
@@ -97,8 +105,8 @@ def _work(capacity: int) -> tuple:
 
 
 @kernel
-def evaluate(family, mesh, points, located, first, scratch, row, indptr, indices, values, grad_r,
-             grad_z):  # fmt: skip
+def evaluate(family, gradients, mesh, points, located, first, scratch, row, indptr, indices,
+             values, grad_r, grad_z):  # fmt: skip
     """Rows of the points from ``first`` on, until done or an array is full.
 
     Returns (the first point not done, ``DONE`` | ``SCRATCH_FULL`` | ``OUTPUT_FULL``).
@@ -134,9 +142,11 @@ def evaluate(family, mesh, points, located, first, scratch, row, indptr, indices
             n = grow_cavity(x_r, x_z, t, forced, neighbours, mesh[3], scratch[0], scratch[1])
             k = -1
             if n >= 0:
-                k = natural_neighbour_row(family, x_r, x_z, n, mesh, scratch, cols, weight, grad)
+                k = natural_neighbour_row(
+                    family, gradients, x_r, x_z, n, mesh, scratch, cols, weight, grad
+                )
             if k >= 0:
-                quotient(k, weight, grad, phi, grad_phi)
+                quotient(k, gradients, weight, grad, phi, grad_phi)
         if k < 0:
             return i, SCRATCH_FULL
         if nnz + k > len(indices):
@@ -145,8 +155,9 @@ def evaluate(family, mesh, points, located, first, scratch, row, indptr, indices
         for j in range(k):
             indices[nnz + j] = cols[j]
             values[nnz + j] = phi[j]
-            grad_r[nnz + j] = grad_phi[j, 0]
-            grad_z[nnz + j] = grad_phi[j, 1]
+            if gradients:
+                grad_r[nnz + j] = grad_phi[j, 0]
+                grad_z[nnz + j] = grad_phi[j, 1]
         nnz += k
         indptr[i + 1] = nnz
     return len(points), DONE

@@ -59,9 +59,9 @@ class _Mesh:
 
 
 def shape_functions(
-    nodes, points, domain: AlphaShape | None, containing, family: int
+    nodes, points, domain: AlphaShape | None, containing, family: int, gradients: bool = True
 ) -> ShapeFunctions:
-    """Sibson (``family=SIBSON``) or Laplace shape functions and gradients at ``points``.
+    """Sibson (``family=SIBSON``) or Laplace shape functions, and gradients, at ``points``.
 
     Parameters and errors as :func:`nem.interp.sibson.sibson`.
     """
@@ -78,16 +78,14 @@ def shape_functions(
     # rows in the walk's order: neighbouring points share cavity triangles, cached
     xs, ts = (x, t0) if order is None else (x[order], t0[order])
     xs, ts = _read_only(xs), _read_only(ts)
-    parts = _map(lambda s: rows(family, mesh.arrays(), xs[s], ts[s]), _parts(len(x)))
+    parts = _map(lambda s: rows(family, mesh.arrays(), xs[s], ts[s], gradients), _parts(len(x)))
     csr = _stacked(parts)
-    indptr, indices, values, grad_r, grad_z = csr if order is None else _unpermuted(csr, order)
+    if not gradients:
+        csr = csr[:3]
+    indptr, indices, *data = csr if order is None else _unpermuted(csr, order)
     shape = (len(x), len(mesh.nodes))
-    return ShapeFunctions(
-        *(
-            csr_matrix((d, indices.copy(), indptr.copy()), shape=shape)
-            for d in (values, grad_r, grad_z)
-        )
-    )
+    matrices = [csr_matrix((d, indices.copy(), indptr.copy()), shape=shape) for d in data]
+    return ShapeFunctions(*matrices) if gradients else ShapeFunctions(matrices[0], None, None)
 
 
 def _points(points) -> np.ndarray:

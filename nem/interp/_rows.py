@@ -27,7 +27,7 @@ from nem.interp._exact import two_prod, two_sum
 from nem.interp._weights import (
     fan_area,
     half_cotangents,
-    laplace_edge,
+    laplace_edge_gradient,
     sibson_edge_gradient,
 )
 from nem.jit import helper
@@ -86,7 +86,7 @@ def p1_gradients(nodes, triangles, neighbours, t0, v0, around_node, cols, grad) 
 
 
 @helper
-def natural_neighbour_row(family, x_r, x_z, n, mesh, scratch, cols, weight, grad) -> int:
+def natural_neighbour_row(family, gradients, x_r, x_z, n, mesh, scratch, cols, weight, grad) -> int:
     """Raw weights w_I and ∇w_I of the natural neighbours of x, from its cavity of n triangles.
 
     The cavity's boundary is walked counter-clockwise around x, edge p → q after edge, so each
@@ -97,8 +97,8 @@ def natural_neighbour_row(family, x_r, x_z, n, mesh, scratch, cols, weight, grad
 
     ``mesh`` = (nodes, triangles, neighbours, circles); ``scratch`` = (cavity, across) as left
     by :func:`~nem.interp._cavity.grow_cavity` (the walked boundary edges are marked −2 in
-    ``across``). Writes ``cols``, ``weight``, ``grad``; returns the number of entries, −1 if
-    they do not fit.
+    ``across``). Writes ``cols``, ``weight`` and, if ``gradients``, ``grad``; returns the number
+    of entries, −1 if they do not fit.
     """
     nodes, triangles, circles = mesh[0], mesh[1], mesh[3]
     cavity, across = scratch[0], scratch[1]
@@ -125,23 +125,26 @@ def natural_neighbour_row(family, x_r, x_z, n, mesh, scratch, cols, weight, grad
                 p, q = triangles[t, (e + 1) % 3], triangles[t, (e + 2) % 3]
                 a_r, a_z = nodes[p, 0] - x_r, nodes[p, 1] - x_z
                 b_r, b_z = nodes[q, 0] - x_r, nodes[q, 1] - x_z
-                e_r, e_z = nodes[q, 0] - nodes[p, 0], nodes[q, 1] - nodes[p, 1]
-                kappa_p, kappa_q = half_cotangents(a_r, a_z, b_r, b_z, e_r, e_z, area2)
                 cols[k + 1], weight[k + 1], grad[k + 1, 0], grad[k + 1, 1] = q, 0.0, 0.0, 0.0
-                if family == LAPLACE:
-                    wp, gpr, gpz, wq, gqr, gqz = laplace_edge(
-                        a_r, a_z, b_r, b_z, u_r, u_z, kappa_p, kappa_q
-                    )
-                    weight[k] += wp
-                    weight[k + 1] += wq
-                else:
-                    gpr, gpz, gqr, gqz = sibson_edge_gradient(
-                        a_r, a_z, b_r, b_z, u_r, u_z, kappa_p, kappa_q
-                    )
-                grad[k, 0] += gpr
-                grad[k, 1] += gpz
-                grad[k + 1, 0] += gqr
-                grad[k + 1, 1] += gqz
+                if family == LAPLACE or gradients:
+                    e_r, e_z = nodes[q, 0] - nodes[p, 0], nodes[q, 1] - nodes[p, 1]
+                    kappa_p, kappa_q = half_cotangents(a_r, a_z, b_r, b_z, e_r, e_z, area2)
+                    if family == LAPLACE:
+                        weight[k] += kappa_p
+                        weight[k + 1] += kappa_q
+                    if gradients:
+                        if family == LAPLACE:
+                            gpr, gpz, gqr, gqz = laplace_edge_gradient(
+                                a_r, a_z, b_r, b_z, u_r, u_z, kappa_p, kappa_q
+                            )
+                        else:
+                            gpr, gpz, gqr, gqz = sibson_edge_gradient(
+                                a_r, a_z, b_r, b_z, u_r, u_z, kappa_p, kappa_q
+                            )
+                        grad[k, 0] += gpr
+                        grad[k, 1] += gpz
+                        grad[k + 1, 0] += gqr
+                        grad[k + 1, 1] += gqz
                 # turn around q through the cavity triangles to the boundary edge leaving q
                 # (in a triangle with q at vertex v: the edge q -> v + 1, opposite v + 2), and
                 # fan q's Sibson area from u over their circumcentres c_T - x
@@ -179,14 +182,21 @@ def natural_neighbour_row(family, x_r, x_z, n, mesh, scratch, cols, weight, grad
 
 
 @helper
-def quotient(k, weight, grad, phi, grad_phi):
-    """φ_I = w_I / W and ∇φ_I = (∇w_I W − w_I ∇W) / W², W = Σ w_J, ∇W = Σ ∇w_J.
+def quotient(k, gradients, weight, grad, phi, grad_phi):
+    """φ_I = w_I / W and (if ``gradients``) ∇φ_I = (∇w_I W − w_I ∇W) / W², W = Σ w_J, ∇W = Σ ∇w_J.
 
     W and ∇W are summed exactly (as unevaluated pairs hi + lo) and the two products of each
     numerator are formed with their rounding errors, so Σ_I of the numerators is zero up to the
     rounding of each numerator itself: without that the quotient's own round-off,
     eps |∇W| / W, which is huge near the hull or between two close nodes, would swamp Σ ∇φ_I = 0.
     """
+    if not gradients:
+        total = 0.0
+        for j in range(k):
+            total += weight[j]
+        for j in range(k):
+            phi[j] = weight[j] / total
+        return
     w_hi = w_lo = gr_hi = gr_lo = gz_hi = gz_lo = 0.0
     for j in range(k):
         w_hi, err = two_sum(w_hi, weight[j])

@@ -34,24 +34,22 @@ def half_cotangents(a_r, a_z, b_r, b_z, e_r, e_z, area2):
 
 
 @helper
-def laplace_edge(a_r, a_z, b_r, b_z, u_r, u_z, kappa_p, kappa_q):
-    """Laplace: the edge p → q's share of w_I = s_I / d_I and of ∇w_I at p and at q.
+def laplace_edge_gradient(a_r, a_z, b_r, b_z, u_r, u_z, kappa_p, kappa_q):
+    """Laplace: the edge p → q's share of ∇w_I, w_I = s_I / d_I, at p and at q.
 
-    w_p gains κ_p and w_q gains κ_q. The circumcentre moves along the bisector of pq,
+    The edge adds κ_p to w_p and κ_q to w_q. The circumcentre moves along the bisector of pq,
     ∂u/∂x = n ⊗ (u − x) / (n · a), n = e⊥, so with ∇d_I = (x − x_I) / d_I,
 
         ∇w_p = [2 κ_q (u − x) + ½ (a_z, −a_r) + κ_p a] / |a|²,
         ∇w_q = [2 κ_p (u − x) − ½ (b_z, −b_r) + κ_q b] / |b|².
 
-    Returns (w_p, ∂w_p/∂r, ∂w_p/∂z, w_q, ∂w_q/∂r, ∂w_q/∂z).
+    Returns (∂w_p/∂r, ∂w_p/∂z, ∂w_q/∂r, ∂w_q/∂z).
     """
     inv_aa = 1.0 / (a_r * a_r + a_z * a_z)
     inv_bb = 1.0 / (b_r * b_r + b_z * b_z)
     return (
-        kappa_p,
         (2.0 * kappa_q * u_r + 0.5 * a_z + kappa_p * a_r) * inv_aa,
         (2.0 * kappa_q * u_z - 0.5 * a_r + kappa_p * a_z) * inv_aa,
-        kappa_q,
         (2.0 * kappa_p * u_r - 0.5 * b_z + kappa_q * b_r) * inv_bb,
         (2.0 * kappa_p * u_z + 0.5 * b_r + kappa_q * b_z) * inv_bb,
     )

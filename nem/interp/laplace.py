@@ -7,7 +7,14 @@ from nem.interp._natural_neighbours import LAPLACE, shape_functions
 from nem.interp.shape_functions import ShapeFunctions
 
 
-def laplace(nodes, points, domain: AlphaShape | None = None, *, containing=None) -> ShapeFunctions:
+def laplace(
+    nodes,
+    points,
+    domain: AlphaShape | None = None,
+    *,
+    containing=None,
+    gradients: bool = True,
+) -> ShapeFunctions:
     """Laplace shape functions φ_I = (s_I / d_I) / Σ_J (s_J / d_J) and their gradients.
 
     s_I is the length of the edge of the new Voronoi cell of x facing node I, d_I = |x_I - x|.
@@ -34,6 +41,9 @@ def laplace(nodes, points, domain: AlphaShape | None = None, *, containing=None)
         A kept triangle (index into ``domain.triangles``) containing each point, if known.
     domain : AlphaShape, optional
         Restrict natural neighbours to the kept triangles (α-NEM).
+    gradients : bool, default True
+        False: values only (``dr`` and ``dz`` are None), for callers that need φ alone; the
+        cavities are the same, the gradient terms and the exact quotient are skipped.
 
     Returns
     -------
@@ -54,4 +64,4 @@ def laplace(nodes, points, domain: AlphaShape | None = None, *, containing=None)
     Int. J. Numer. Meth. Engng 50 (2001) 1-27.
     doi:10.1002/1097-0207(20010110)50:1<1::AID-NME14>3.0.CO;2-P
     """
-    return shape_functions(nodes, points, domain, containing, LAPLACE)
+    return shape_functions(nodes, points, domain, containing, LAPLACE, gradients)

@@ -19,8 +19,9 @@ class ShapeFunctions:
     values, dr, dz : scipy.sparse.csr_matrix, shape (n_points, n_nodes)
         φ_I(x_p), ∂φ_I/∂r (x_p), ∂φ_I/∂z (x_p). The three share one sparsity pattern (natural
         neighbours of each point, column indices sorted in each row; explicit zeros are kept).
+        ``dr`` and ``dz`` are None when the values alone were asked for (``gradients=False``).
     """
 
     values: csr_matrix
-    dr: csr_matrix
-    dz: csr_matrix
+    dr: csr_matrix | None
+    dz: csr_matrix | None

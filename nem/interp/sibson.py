@@ -7,7 +7,14 @@ from nem.interp._natural_neighbours import SIBSON, shape_functions
 from nem.interp.shape_functions import ShapeFunctions
 
 
-def sibson(nodes, points, domain: AlphaShape | None = None, *, containing=None) -> ShapeFunctions:
+def sibson(
+    nodes,
+    points,
+    domain: AlphaShape | None = None,
+    *,
+    containing=None,
+    gradients: bool = True,
+) -> ShapeFunctions:
     """Sibson shape functions φ_I = A_I / A and their gradients at `points`.
 
     Inserting x into the Voronoi diagram of the nodes, A_I is the area its new cell takes from
@@ -39,6 +46,9 @@ def sibson(nodes, points, domain: AlphaShape | None = None, *, containing=None) 
     domain : AlphaShape, optional
         Restrict natural neighbours to the kept triangles (α-NEM): the interpolant on a
         boundary edge then depends on the edge's two nodes only.
+    gradients : bool, default True
+        False: values only (``dr`` and ``dz`` are None), for callers that need φ alone; the
+        cavities are the same, the gradient terms and the exact quotient are skipped.
 
     Returns
     -------
@@ -64,4 +74,4 @@ def sibson(nodes, points, domain: AlphaShape | None = None, *, containing=None) 
     Int. J. Numer. Meth. Engng 50 (2001) 1-27.
     doi:10.1002/1097-0207(20010110)50:1<1::AID-NME14>3.0.CO;2-P
     """
-    return shape_functions(nodes, points, domain, containing, SIBSON)
+    return shape_functions(nodes, points, domain, containing, SIBSON, gradients)

@@ -88,7 +88,11 @@ class CloudEdits:
             return
         try:
             weights = sibson(
-                start, 0.5 * (start[i] + start[j]), start_domain, containing=plan.owner
+                start,
+                0.5 * (start[i] + start[j]),
+                start_domain,
+                containing=plan.owner,
+                gradients=False,
             ).values
         except InputError as exc:
             raise BlowUp(f"interpolation onto new nodes failed: {exc}") from exc

@@ -193,49 +193,55 @@ def scni_rule(
     xi, wxi = segment_rule(segment_points)
     d = pieces.seg_end - pieces.seg_start
     pts = pieces.seg_start[:, None, :] + xi[None, :, None] * d[:, None, :]  # (S, g, 2)
-    w = (np.linalg.norm(d, axis=1)[:, None] * wxi[None, :]) * pts[..., 0]  # ∫ (.) r dΓ
-    seg_phi = shape(
+    w = (np.linalg.norm(d, axis=1)[:, None] * wxi[None, :]).ravel() * pts[..., 0].ravel()
+    n_seg = len(w)  # ∫ (.) r dΓ weights of the segment points
+    # φ at the segment points and the piece centroids, one call (values only)
+    phi = shape(
         domain.nodes,
-        pts.reshape(-1, 2),
+        np.concatenate([pts.reshape(-1, 2), pieces.piece_centroid]),
         domain,
-        containing=np.repeat(pieces.seg_triangle, segment_points),
-    ).values
-    piece_phi = shape(
-        domain.nodes,
-        pieces.piece_centroid,
-        domain,
-        containing=np.repeat(np.arange(len(domain.triangles)), 3),
+        containing=np.concatenate(
+            [
+                np.repeat(pieces.seg_triangle, segment_points),
+                np.repeat(np.arange(len(domain.triangles)), 3),
+            ]
+        ),
+        gradients=False,
     ).values
     piece_volume = pieces.piece_area * pieces.piece_centroid[:, 0]
     W = np.bincount(cell_of_piece, piece_volume, minlength=n_cells)
     if np.any(W <= 0.0):
         raise ValueError("a node lies in no kept triangle: SCNI needs every node in the domain")
+    # the three operators as one product C @ φ, C (3 n_cells × points): rows [∂̃/∂r; ∂̃/∂z; (·/r)~]
     seg = np.repeat(np.arange(len(d)), segment_points)
-    cols = np.arange(len(seg))
     owner = cell_of_piece[pieces.seg_owner[seg]]
-    inner = pieces.seg_other[seg] >= 0
+    inner = np.flatnonzero(pieces.seg_other[seg] >= 0)
     other = cell_of_piece[pieces.seg_other[seg][inner]]
-
-    def flux(component: NDArray) -> sp.csr_matrix:
-        val = (w * component[:, None]).ravel()
-        rows = np.concatenate([owner, other])
-        v = np.concatenate([val, -val[inner]])
-        c = np.concatenate([cols, cols[inner]])
-        return sp.csr_matrix((v, (rows, c)), shape=(n_cells, len(cols))) @ seg_phi
-
-    lump = sp.csr_matrix(
-        (pieces.piece_area, (cell_of_piece, np.arange(n_pieces))), shape=(n_cells, n_pieces)
+    normal = pieces.seg_normal[seg]
+    cell = np.concatenate([owner, other])  # each segment point: its owner, then the other side
+    point = np.concatenate([np.arange(n_seg), inner])
+    flux = np.concatenate([w, -w[inner]]) / W[cell]
+    n_r, n_z = normal[point, 0], normal[point, 1]
+    lump = pieces.piece_area / W[cell_of_piece]  # ∫_cell φ dA / W, one point per piece
+    piece_point = n_seg + np.arange(n_pieces)
+    C = sp.csr_matrix(
+        (
+            np.concatenate([flux * n_r, -lump, flux * n_z, lump]),
+            (
+                np.concatenate([cell, cell_of_piece, n_cells + cell, 2 * n_cells + cell_of_piece]),
+                np.concatenate([point, piece_point, point, piece_point]),
+            ),
+        ),
+        shape=(3 * n_cells, n_seg + n_pieces),
     )
-    area_phi = lump @ piece_phi  # ∫_cell φ dA, one point per piece
-    inv_w = sp.diags(1.0 / W)
-    grad_z = (inv_w @ flux(pieces.seg_normal[:, 1])).tocsr()
-    grad_r = (inv_w @ (flux(pieces.seg_normal[:, 0]) - area_phi)).tocsr()
-    hoop = (inv_w @ area_phi).tocsr()
+    operators = C @ phi
+    grad_r, grad_z, hoop = (operators[k * n_cells : (k + 1) * n_cells] for k in range(3))
+    piece_phi = phi[n_seg:]
     if cells == "node":
         points = domain.nodes
         values = cell_map = sp.identity(n, format="csr")
     else:
-        points, values = pieces.piece_centroid, piece_phi.tocsr()
+        points, values = pieces.piece_centroid, piece_phi
         cell_map = sp.csr_matrix(
             (np.ones(n_pieces), (np.arange(n_pieces), pieces.piece_node)), shape=(n_pieces, n)
         )
@@ -250,7 +256,7 @@ def scni_rule(
         cell_map,
         pieces.piece_centroid,
         piece_volume,
-        piece_phi.tocsr(),
+        piece_phi,
     )
 
 

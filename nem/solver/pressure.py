@@ -71,7 +71,11 @@ def _triangle_divergence(domain, shape: ShapeFunction, points_per_edge: int = 2)
     d = p1 - p0
     normal_len = np.stack([d[:, 1], -d[:, 0]], axis=1)  # outward for the first triangle, × length
     phi = shape(
-        nodes, pts.reshape(-1, 2), domain, containing=np.repeat(owner[first], len(xi))
+        nodes,
+        pts.reshape(-1, 2),
+        domain,
+        containing=np.repeat(owner[first], len(xi)),
+        gradients=False,
     ).values  # (E*g, n)
     w = wxi[None, :] * pts[..., 0]  # (E, g) ∫ r ds / length
     # sign +1 for the triangle that defined the orientation, −1 for its neighbour
