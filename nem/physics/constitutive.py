@@ -162,9 +162,11 @@ def viscosity_matrix(
 ) -> NDArray[np.float64]:
     """4×4 matrix C with ``viscous_term(Du, Dw) = c_wᵀ C c_u``, c = (D_rr, D_θθ, D_zz, 2 D_rz).
 
-    Built by calling ``viscous_term`` on the basis tensors ``STRAIN_BASIS`` (C_qs =
-    viscous_term(E_s, E_q)), so the equation has one home. Valid for axisymmetric strain
-    rates (D_rθ = D_θz = 0). Newtonian case: C = 2η diag(1, 1, 1, 1/2).
+    C_qs = viscous_term(E_s, E_q) on the basis tensors ``STRAIN_BASIS``, so the equation has
+    one home: the rate the viscosity acts on, E_s + N_p A:E_s, is formed by the same function
+    for the four trial tensors, and its contraction with the four test tensors E_q (linear in
+    them) is one matrix product. Valid for axisymmetric strain rates (D_rθ = D_θz = 0).
+    Newtonian case: C = 2η diag(1, 1, 1, 1/2).
 
     Parameters
     ----------
@@ -212,6 +214,9 @@ def viscosity_matrix(
         return np.array(np.broadcast_to(C, lead + (4, 4)))  # a writable copy, not a view
     if a is None:
         raise ValueError("viscosity_matrix: orientation a is None but Np != 0")
-    a = np.asarray(a, dtype=float)[..., None, None, :, :]
-    Np = np.asarray(Np, dtype=float)[..., None, None]
-    return viscous_term(Du, Dw, a, eta=eta, Np=Np, closure=closure)
+    a = np.asarray(a, dtype=float)[..., None, :, :]
+    Np = np.asarray(Np, dtype=float)[..., None]
+    rate = _with_fibres(STRAIN_BASIS, a, Np, closure, "viscosity_matrix")  # (..., 4, 3, 3)
+    test = STRAIN_BASIS.reshape(4, 9)
+    term = np.swapaxes(rate.reshape(rate.shape[:-2] + (9,)) @ test.T, -1, -2)  # E_q : rate_s
+    return 2.0 * eta * term
