@@ -23,7 +23,7 @@ from nem.interp._rows import (
 from nem.interp._walk import LOCATE_TOL, orientations
 from nem.jit import kernel
 
-__all__ = ["LAPLACE", "SIBSON", "rows"]
+__all__ = ["LAPLACE", "SIBSON", "gather_rows", "rows"]
 
 DONE, SCRATCH_FULL, OUTPUT_FULL = 0, 1, 2
 
@@ -161,3 +161,12 @@ def evaluate(family, gradients, mesh, points, located, first, scratch, row, indp
         nnz += k
         indptr[i + 1] = nnz
     return len(points), DONE
+
+
+@kernel
+def gather_rows(indptr, rows, out_ptr, data, out) -> None:
+    """out's row k is data's row ``rows[k]`` (CSR, ``out_ptr`` the new row starts)."""
+    for k in range(len(rows)):
+        start = indptr[rows[k]]
+        for j in range(out_ptr[k + 1] - out_ptr[k]):
+            out[out_ptr[k] + j] = data[start + j]

@@ -30,7 +30,7 @@ from nem.errors import InputError
 from nem.geometry.alpha_shape import AlphaShape
 from nem.geometry.delaunay import fmt_point, oriented, triangulate
 from nem.interp._cavity import INCIRCLE_RTOL, circumcircles
-from nem.interp._evaluate import LAPLACE, SIBSON, rows
+from nem.interp._evaluate import LAPLACE, SIBSON, gather_rows, rows
 from nem.interp._walk import LOCATE_TOL, serpentine_order, walk
 from nem.interp.shape_functions import ShapeFunctions
 
@@ -279,11 +279,12 @@ def _unpermuted(csr: tuple, order: np.ndarray) -> tuple:
     indptr, *data = csr
     inverse = np.empty_like(order)
     inverse[order] = np.arange(len(order))
-    counts = np.diff(indptr)[inverse]
     out_ptr = np.zeros(len(order) + 1, dtype=indptr.dtype)
-    np.cumsum(counts, out=out_ptr[1:])
-    source = np.repeat(indptr[inverse] - out_ptr[:-1], counts) + np.arange(out_ptr[-1])
-    return (out_ptr, *(d[source] for d in data))
+    np.cumsum(np.diff(indptr)[inverse], out=out_ptr[1:])
+    out = [np.empty_like(d) for d in data]
+    for d, o in zip(data, out, strict=True):
+        gather_rows(indptr, inverse, out_ptr, d, o)
+    return (out_ptr, *out)
 
 
 def _stacked(parts: list[tuple]) -> tuple:
