@@ -3,6 +3,9 @@
 import numpy as np
 import pytest
 
+from nem.geometry import alpha_shape
+from nem.geometry.delaunay import signed_areas, triangle_volumes
+from nem.layout import initial_nodes
 from nem.scene import load_scene
 from nem.solver.stepper import NemStepper
 from nem.solver.volume import polygon_volume, polygon_volume_gradient, restore_volume
@@ -82,3 +85,25 @@ def test_does_the_corrected_step_carry_the_volume_it_started_with():
     record = stepper.cloud_record
     assert abs(record["volume_moved"]) > 1e-9 * start  # the move alone changes it
     assert abs(record["volume_moved"] + record["volume_corrected"]) <= 1e-12 * start
+
+
+def test_is_the_carried_volume_the_signed_one_when_a_triangle_inverts():
+    """The stepper records the move's volume as the polygon volume of the carried boundary: the
+    signed volumes of the carried triangles (Green), where |A| would count an inverted
+    triangle positive: moving an interior node across the opposite edge of one of its
+    triangles changes the signed sum as the polygon does (not at all), and |A| does not."""
+    nodes = initial_nodes(load_scene("scenes/paper_drop.toml").geometry)
+    domain = alpha_shape(nodes, 1.5)
+    inner = np.flatnonzero(domain.node_flags == 0)
+    i = inner[len(inner) // 2]
+    t = np.flatnonzero((domain.triangles == i).any(axis=1))[0]
+    others = domain.triangles[t][domain.triangles[t] != i]
+    moved = nodes.copy()
+    moved[i] = 2.0 * nodes[others].mean(axis=0) - nodes[i]  # mirrored across that edge
+    tri = domain.triangles
+    signed = 2 * np.pi * np.sum(signed_areas(moved, tri) * moved[tri][:, :, 0].mean(axis=1))
+    assert np.sum(signed_areas(moved, tri) < 0) >= 1
+    poly = polygon_volume(moved, domain.boundary_edges)
+    assert abs(poly - signed) <= 1e-12 * poly
+    assert abs(poly - polygon_volume(nodes, domain.boundary_edges)) <= 1e-12 * poly
+    assert 2 * np.pi * np.sum(triangle_volumes(moved, tri)) > poly * (1 + 1e-9)

@@ -30,7 +30,8 @@ REMOVAL_VOLUME_RTOL = 1e-4
 
 def cloud_record() -> dict:
     """What one step did to the cloud, and the volume change [m³] it split into: the move
-    (the last domain's triangles carried), its correction (``time.volume_correction``), the
+    (the volume inside the last domain's boundary, carried: its triangles' signed volumes, so
+    a triangle the move inverted counts negative), its correction (``time.volume_correction``), the
     contact-line landings (zero but for round-off:
     they keep the volume by construction), the removal, and the rest (the new α-shape keeps
     other triangles: re-triangulation, insertion, the changed spacing); nothing yet.

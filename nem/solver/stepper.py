@@ -26,7 +26,7 @@ from nem import exact
 from nem.errors import BlowUp, InputError, StepRejected
 from nem.geometry.alpha_shape import ON_FREE
 from nem.geometry.boundary import nearest_distances, on_line, plate_and_axis
-from nem.geometry.delaunay import nodal_spacing, triangle_volumes
+from nem.geometry.delaunay import nodal_spacing
 from nem.io import Snapshot, header_for
 from nem.layout import initial_nodes, validate_meridian_nodes
 from nem.linalg import LINEAR_RECORD, NO_SOLVE_RECORD, LinearSolver
@@ -50,7 +50,7 @@ from nem.solver.timestep import (
     proposed_step,
     travel,
 )
-from nem.solver.volume import restore_volume
+from nem.solver.volume import polygon_volume, restore_volume
 
 # A step whose solve gives a node this many times the fastest speed of the step before is
 # refused: Stokes flow changes smoothly with the geometry, and a jump is a node the cloud holds
@@ -259,8 +259,9 @@ class NemStepper(CloudEdits):
             self._move(start, 0.5 * dt, self.solution.velocity)
             self.solve(0.5 * dt, "euler")
         waiting = self._move(start, dt, self.solution.velocity)
-        # the fluid volume the move alone gives: the last domain's triangles, carried
-        moved = 2.0 * np.pi * float(np.sum(triangle_volumes(self.nodes, start_domain.triangles)))
+        # the fluid volume the move alone gives: inside the last domain's boundary, carried
+        # (Green: the signed volumes of its triangles; |A| would count an inverted one twice)
+        moved = polygon_volume(self.nodes, start_domain.boundary_edges)
         self.cloud_record = cloud_record()
         if self.scene.time.volume_correction:
             self._restore_volume(start, start_domain, moved)
@@ -384,8 +385,7 @@ class NemStepper(CloudEdits):
         weight = np.where(free, np.sum((self.nodes - start) ** 2, axis=1), 0.0)
         edges = start_domain.boundary_edges
         self.nodes = restore_volume(self.nodes, edges, start_domain.volume, weight, self.on_axis)
-        carried = triangle_volumes(self.nodes, start_domain.triangles)
-        corrected = 2.0 * np.pi * float(np.sum(carried))
+        corrected = polygon_volume(self.nodes, edges)
         self.cloud_record = {**self.cloud_record, "volume_corrected": corrected - moved}
 
     def _check_speed_jump(self, before: float) -> None:
