@@ -69,3 +69,30 @@ def test_compiled_assembly_equals_the_sparse_product(domain, integration, Np):
     assert sp.csr_matrix(
         (k.data, k.indices.copy(), k.indptr.copy()), shape=k.shape
     ).has_canonical_format
+
+
+def test_are_the_fused_smoothed_operators_the_three_sparse_products():
+    """SCNI's three operators in one compiled pass against scipy's C_k @ φ, C_k the (cells ×
+    points) coefficient matrices: random φ, entries in any order, a (cell, point) pair listed
+    twice, cells without entries; columns sorted, one pattern for the three."""
+    from nem.solver.integration import _smoothed_operators
+
+    rng = np.random.default_rng(5)
+    n_points, n_nodes, n_cells, n_entries = 300, 80, 60, 900
+    phi = sp.random(n_points, n_nodes, density=0.06, format="csr", random_state=rng)
+    cell = rng.integers(0, n_cells - 5, n_entries)  # the last five cells get nothing
+    point = rng.integers(0, n_points, n_entries)
+    cell[1], point[1] = cell[0], point[0]
+    coef = rng.normal(size=(n_entries, 3))
+    ops = _smoothed_operators(cell, point, coef, phi, n_cells)
+    for k, op in enumerate(ops):
+        C = sp.csr_matrix((coef[:, k], (cell, point)), shape=(n_cells, n_points))
+        assert np.abs((op - C @ phi).toarray()).max() < 1e-14
+        assert np.array_equal(op.indptr, ops[0].indptr) and np.array_equal(
+            op.indices, ops[0].indices
+        )
+        assert all(
+            np.all(np.diff(op.indices[a:b]) > 0)
+            for a, b in zip(op.indptr[:-1], op.indptr[1:], strict=True)
+        )
+        assert op.indptr[-1] == op.indptr[-6]

@@ -34,6 +34,7 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from nem.geometry.delaunay import signed_areas
+from nem.solver import _smoothing_kernels as kernels
 from nem.solver.quadrature import segment_rule, triangle_rule
 
 # shape(nodes, points, domain) -> object with CSR ``values``, ``dr``, ``dz`` (n_points × n_nodes)
@@ -212,30 +213,27 @@ def scni_rule(
     W = np.bincount(cell_of_piece, piece_volume, minlength=n_cells)
     if np.any(W <= 0.0):
         raise ValueError("a node lies in no kept triangle: SCNI needs every node in the domain")
-    # the three operators as one product C @ φ, C (3 n_cells × points): rows [∂̃/∂r; ∂̃/∂z; (·/r)~]
+    # entries (cell, point, coefficients of ∂̃/∂r, ∂̃/∂z, (·/r)~): each segment point for the
+    # piece it bounds (+ w n / W) and the piece across (− w n / W), each centroid for its piece
     seg = np.repeat(np.arange(len(d)), segment_points)
-    owner = cell_of_piece[pieces.seg_owner[seg]]
     inner = np.flatnonzero(pieces.seg_other[seg] >= 0)
-    other = cell_of_piece[pieces.seg_other[seg][inner]]
-    normal = pieces.seg_normal[seg]
-    cell = np.concatenate([owner, other])  # each segment point: its owner, then the other side
-    point = np.concatenate([np.arange(n_seg), inner])
-    flux = np.concatenate([w, -w[inner]]) / W[cell]
-    n_r, n_z = normal[point, 0], normal[point, 1]
-    lump = pieces.piece_area / W[cell_of_piece]  # ∫_cell φ dA / W, one point per piece
-    piece_point = n_seg + np.arange(n_pieces)
-    C = sp.csr_matrix(
-        (
-            np.concatenate([flux * n_r, -lump, flux * n_z, lump]),
-            (
-                np.concatenate([cell, cell_of_piece, n_cells + cell, 2 * n_cells + cell_of_piece]),
-                np.concatenate([point, piece_point, point, piece_point]),
-            ),
-        ),
-        shape=(3 * n_cells, n_seg + n_pieces),
+    on_seg = np.concatenate([np.arange(n_seg), inner])
+    seg_cell = np.concatenate(
+        [cell_of_piece[pieces.seg_owner[seg]], cell_of_piece[pieces.seg_other[seg][inner]]]
     )
-    operators = C @ phi
-    grad_r, grad_z, hoop = (operators[k * n_cells : (k + 1) * n_cells] for k in range(3))
+    flux = (
+        np.concatenate([w, -w[inner]])[:, None] / W[seg_cell, None] * pieces.seg_normal[seg][on_seg]
+    )
+    lump = pieces.piece_area / W[cell_of_piece]  # ∫_cell φ dA / W, one point per piece
+    coef = np.concatenate(
+        [
+            np.column_stack([flux, np.zeros(len(flux))]),
+            np.column_stack([-lump, np.zeros(n_pieces), lump]),
+        ]
+    )
+    cell = np.concatenate([seg_cell, cell_of_piece])
+    point = np.concatenate([on_seg, n_seg + np.arange(n_pieces)])
+    grad_r, grad_z, hoop = _smoothed_operators(cell, point, coef, phi, n_cells)
     piece_phi = phi[n_seg:]
     if cells == "node":
         points = domain.nodes
@@ -258,6 +256,30 @@ def scni_rule(
         piece_volume,
         piece_phi,
     )
+
+
+def _smoothed_operators(
+    cell: NDArray, point: NDArray, coef: NDArray, phi: sp.csr_matrix, n_cells: int
+) -> tuple[sp.csr_matrix, sp.csr_matrix, sp.csr_matrix]:
+    """Σ_p coef[e, k] φ(x_p) per cell for k = 0, 1, 2, e = (cell[e], point[e]): three CSR
+    (n_cells × n) on one sorted pattern (:mod:`nem.solver._smoothing_kernels`)."""
+    n = phi.shape[1]
+    phi_ptr, phi_idx = phi.indptr.astype(np.int64), phi.indices.astype(np.int64)
+    ptr, order = np.zeros(n_cells + 1, dtype=np.int64), np.empty(len(cell), dtype=np.int64)
+    kernels.group_by_cell(cell, ptr, order, np.empty(n_cells, dtype=np.int64))
+    counts = np.empty(n_cells, dtype=np.int64)
+    kernels.smoothed_counts(ptr, order, point, phi_ptr, phi_idx, np.full(n, -1, np.int64), counts)
+    out_ptr = np.zeros(n_cells + 1, dtype=np.int64)
+    np.cumsum(counts, out=out_ptr[1:])
+    out_idx, out_val = np.empty(out_ptr[-1], dtype=np.int64), np.empty((out_ptr[-1], 3))
+    kernels.smoothed_rows(ptr, order, point, coef, phi_ptr, phi_idx, phi.data, out_ptr, out_idx,
+                          out_val, np.full(n, -1, np.int64))  # fmt: skip
+    shape = (n_cells, n)
+    ops = [sp.csr_matrix((out_val[:, k].copy(), out_idx.copy(), out_ptr.copy()), shape=shape)
+           for k in range(3)]  # fmt: skip
+    for op in ops:
+        op.has_sorted_indices = True
+    return ops[0], ops[1], ops[2]
 
 
 def node_gradients(rule: IntegrationRule) -> tuple[sp.csr_matrix, sp.csr_matrix, sp.csr_matrix]:
