@@ -163,6 +163,7 @@ class SeriesWriter:
         known = {key: header.get(key) for key in ("solver", "parameters", "scene")}
         self._summary = _jsonable({**known, "status": "running", "reason": None, "steps": []})
         validate_summary(self._summary)
+        self._step_texts: list[str] = []  # each step's record, encoded once (one line each)
         self._entries: list[tuple[float, str]] = []
         self._clock = time.perf_counter()
         self._finished = False
@@ -194,6 +195,7 @@ class SeriesWriter:
             self._write_vtk_step(step, t, snapshot)
         self._clock = now
         steps.append(record)
+        self._step_texts.append(json.dumps(record, allow_nan=False))
         self._write_summary()
 
     def finish(self, status: str = "ok", reason: str | None = None) -> None:
@@ -213,8 +215,13 @@ class SeriesWriter:
         _write_text(self.out_dir / "series.pvd", _pvd(self._entries))
 
     def _write_summary(self) -> None:
-        text = json.dumps(self._summary, indent=1, allow_nan=False)
-        _write_text(self.out_dir / "summary.json", text + "\n")
+        """The whole file, atomically; the step records are not encoded again (a long run's
+        summary would otherwise cost time quadratic in its steps)."""
+        head = {key: value for key, value in self._summary.items() if key != "steps"}
+        text = json.dumps(head, indent=1, allow_nan=False)
+        steps = ",\n  ".join(self._step_texts)
+        text = text[: -len("\n}")] + ',\n "steps": [' + (f"\n  {steps}\n ]" if steps else "]")
+        _write_text(self.out_dir / "summary.json", text + "\n}\n")
 
 
 def _vtu_name(step: int) -> str:

@@ -89,6 +89,18 @@ def test_summary_validates_and_carries_header_and_records(tmp_path):
     assert all(s["wall_s"] >= 0 for s in summary["steps"])
 
 
+def test_is_the_summary_file_the_summary_after_every_step(tmp_path):
+    """summary.json is assembled from records encoded once: is it, after each step and after
+    finish, exactly the writer's summary (as json would write it whole)?"""
+    writer = SeriesWriter(tmp_path, header=HEADER, write_vtk=False)
+    assert json.loads((tmp_path / "summary.json").read_text()) == writer.summary
+    for i in range(4):
+        writer.write_step(i, 0.01 * i, snapshot(i))
+        assert json.loads((tmp_path / "summary.json").read_text()) == writer.summary
+    writer.finish("failed", "a reason")
+    assert json.loads((tmp_path / "summary.json").read_text()) == writer.summary
+
+
 def test_status_is_running_until_finish(tmp_path):
     writer = SeriesWriter(tmp_path, header=HEADER)
     writer.write_step(0, 0.0, snapshot(0))
