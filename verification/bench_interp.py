@@ -116,14 +116,31 @@ def serpentine(x: np.ndarray) -> np.ndarray:
 
 
 def rates(calls: dict[str, Callable[[], object]], n_points: int, repeat: int) -> dict:
-    """Points per CPU second and per wall second of each call, at 1 and 2 threads."""
+    """Points per CPU second and per wall second of each call, at 1 and 2 threads.
+
+    The calls take turns (round-robin over ``repeat`` rounds, after one warm-up call each) and
+    each keeps its best round, so a spell of a slower machine (shared cores, a busy host)
+    falls on every call alike and their ratios hold.
+    """
     out = {}
     for threads in (1, 2):
         numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
-        for name, fn in calls.items():
-            wall, cpu = best_time(fn, repeat)
+        for fn in calls.values():
+            fn()
+        wall = {name: [] for name in calls}
+        cpu = {name: [] for name in calls}
+        for _ in range(repeat):
+            for name, fn in calls.items():
+                t, c = time.perf_counter(), time.process_time()
+                fn()
+                wall[name].append(time.perf_counter() - t)
+                cpu[name].append(time.process_time() - c)
+        for name in calls:
             # two threads: the CPU time adds up both, the wall time is what a caller waits
-            out[f"{name}_{threads}t"] = {"per_cpu_s": n_points / cpu, "per_wall_s": n_points / wall}
+            out[f"{name}_{threads}t"] = {
+                "per_cpu_s": n_points / min(cpu[name]),
+                "per_wall_s": n_points / min(wall[name]),
+            }
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     return out
 
@@ -140,17 +157,19 @@ def goal(n_nodes: int, n_points: int, repeat: int) -> dict:
         repeat,
     )
     pts, tri = solver_points(domain)
-    containing, values_only = (
-        rates(
-            {
-                k: (lambda f=f, g=gradients: f(nodes, pts, domain, containing=tri, gradients=g))
-                for k, f in FAMILIES.items()
-            },
-            len(pts),
-            repeat,
-        )
-        for gradients in (True, False)
+    both = rates(
+        {
+            f"{k}{'' if g else '_values'}": (
+                lambda f=f, g=g: f(nodes, pts, domain, containing=tri, gradients=g)
+            )
+            for k, f in FAMILIES.items()
+            for g in (True, False)
+        },
+        len(pts),
+        repeat,
     )
+    containing = {k: v for k, v in both.items() if "_values" not in k}
+    values_only = {k.replace("_values", ""): v for k, v in both.items() if "_values" in k}
     return {
         "nodes": len(nodes),
         "triangles": len(domain.triangles),
