@@ -9,7 +9,8 @@ numba checks a cached kernel against its own source file only, so a kernel whose
 (in another file) changed would load stale machine code. The cache therefore lives in a folder
 named by a digest of every source file that holds compiled code (``jit.py`` and the modules that
 import it): ``$NUMBA_CACHE_DIR/nem-<digest>``, or ``nem/__pycache__/numba/nem-<digest>`` without
-that variable. A changed source opens a new folder (the old ones are removed) and recompiles.
+that variable. A changed source opens a new folder and recompiles; in the package's own folder
+the old ones are removed (a shared ``NUMBA_CACHE_DIR`` may serve other checkouts: kept).
 
 Arithmetic follows numpy's error model: a division by zero gives inf or nan, not an exception,
 which spares a branch per division (the kernels check their results, not their divisions).
@@ -26,15 +27,16 @@ _PACKAGE = Path(__file__).resolve().parent
 
 
 def _cache_dir() -> Path:
-    """The cache folder of this version of the compiled sources (created, siblings removed)."""
+    """The cache folder of this version of the compiled sources."""
     digest = hashlib.sha1()
     for path in sorted(_PACKAGE.rglob("*.py")):
         text = path.read_bytes()
         if path.name == "jit.py" or b"from nem.jit import" in text:
             digest.update(path.relative_to(_PACKAGE).as_posix().encode() + b"\0" + text)
-    base = Path(os.environ.get("NUMBA_CACHE_DIR") or _PACKAGE / "__pycache__" / "numba")
+    user = os.environ.get("NUMBA_CACHE_DIR")
+    base = Path(user) if user else _PACKAGE / "__pycache__" / "numba"
     folder = base / f"nem-{digest.hexdigest()[:16]}"
-    if not folder.is_dir():
+    if not user and not folder.is_dir():
         for old in base.glob("nem-*"):
             shutil.rmtree(old, ignore_errors=True)
     return folder

@@ -17,7 +17,7 @@ def package(tmp_path, monkeypatch) -> Path:
     (root / "interp" / "_rows.py").write_text("from nem.jit import helper\nX = 1\n")
     (root / "plain.py").write_text("Y = 1\n")
     monkeypatch.setattr(jit, "_PACKAGE", root)
-    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
     return root
 
 
@@ -30,9 +30,15 @@ def test_does_a_changed_helper_open_a_new_cache_folder(package):
     assert jit._cache_dir() == first
     (package / "interp" / "_rows.py").write_text("from nem.jit import helper\nX = 2\n")
     second = jit._cache_dir()
-    assert second != first and second.parent == first.parent
+    assert second != first and second.parent == first.parent == package / "__pycache__" / "numba"
     assert not first.exists()
 
 
-def test_is_the_cache_under_numba_cache_dir_when_it_is_set(package, tmp_path):
-    assert jit._cache_dir().parent == tmp_path / "cache"
+def test_is_a_shared_numba_cache_dir_used_and_left_alone(package, tmp_path, monkeypatch):
+    """Under NUMBA_CACHE_DIR, which other checkouts may share, no folder is removed."""
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "cache"))
+    first = jit._cache_dir()
+    assert first.parent == tmp_path / "cache"
+    first.mkdir(parents=True)
+    (package / "interp" / "_rows.py").write_text("from nem.jit import helper\nX = 3\n")
+    assert jit._cache_dir() != first and first.exists()
