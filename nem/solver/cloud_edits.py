@@ -51,12 +51,27 @@ def cloud_record() -> dict:
 class CloudEdits:
     """Insertion and removal of nodes on a ``NemStepper`` (see the module docstring)."""
 
+    def _shape(self, nodes: NDArray, target: NDArray, inside: NDArray | None) -> AlphaShape:
+        """``alpha_shape`` of a cloud against its target spacing, remembered for the last
+        inputs (compared by value): a step asks for the same cloud's shape up to three times
+        (the check after an insertion, the removal's "before", the solve), and each is a
+        Delaunay triangulation."""
+        memo = self._shape_memo
+        if memo is not None and all(map(_same, memo[:3], (nodes, target, inside))):
+            return memo[3]
+        domain = alpha_shape(nodes, self.scene.nem.alpha, spacing=target, inside=inside)
+        self._shape_memo = (
+            *(None if a is None else a.copy() for a in (nodes, target, inside)),
+            domain,
+        )
+        return domain
+
     def _alpha_shape(
         self, nodes: NDArray, target: NDArray, inside: NDArray | None = None
     ) -> AlphaShape:
         """α-shape of ``nodes`` against their target spacing; BlowUp if the film tore."""
         try:
-            domain = alpha_shape(nodes, self.scene.nem.alpha, spacing=target, inside=inside)
+            domain = self._shape(nodes, target, inside)
         except InputError as exc:
             raise BlowUp(f"α-shape failed: {exc}") from exc
         if len(domain.orphans):
@@ -118,9 +133,7 @@ class CloudEdits:
         triangles of its neighbours, and a surface node may lose all of them (seen at the rim of
         a 300-node drop at t = 8 s). New nodes inside the fluid keep their triangles anyway.
         """
-        domain = alpha_shape(
-            self.nodes, self.scene.nem.alpha, spacing=self.target, inside=self.inside
-        )
+        domain = self._shape(self.nodes, self.target, self.inside)
         if not len(domain.orphans):
             return
         keep = np.ones(len(self.nodes), dtype=bool)
@@ -200,7 +213,7 @@ class CloudEdits:
         keep = np.ones(n, dtype=bool)
         keep[gone] = False
         inside = self.inside
-        before = alpha_shape(self.nodes, self.scene.nem.alpha, spacing=self.target, inside=inside)
+        before = self._shape(self.nodes, self.target, inside)
         try:
             after = self._alpha_shape(
                 self.nodes[keep], self.target[keep], None if inside is None else inside[keep]
@@ -218,3 +231,10 @@ class CloudEdits:
             "n_removed": len(gone),
             "volume_removed": float(change),
         }
+
+
+def _same(a: NDArray | None, b: NDArray | None) -> bool:
+    """Both None, or arrays of one shape and equal values."""
+    if a is None or b is None:
+        return a is b
+    return a.shape == b.shape and bool(np.array_equal(a, b))

@@ -112,6 +112,8 @@ class NemStepper(CloudEdits):
         # nodes off the free surface of the last domain: with the local spacing, triangles at
         # them are kept whatever their size (no hole opens inside a Lagrangian film)
         self.inside: NDArray | None = None
+        # the last α-shape and the (nodes, target, inside) it was built from (CloudEdits._shape)
+        self._shape_memo: tuple | None = None
         self.a = np.broadcast_to(np.eye(3) / 3.0, (n, 3, 3)).copy()
         # the nodes' velocities of the last steps (inertia only; set by the first solve)
         self.history: inertia.VelocityHistory | None = None
