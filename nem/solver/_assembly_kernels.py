@@ -27,6 +27,17 @@ def _next_column(idx, at, end) -> int:
     return idx[at] if at < end else _END
 
 
+@helper
+def insert_sorted(idx, start, count, j) -> None:
+    """Insert column j into the sorted run ``idx[start:start + count]`` (one slot past it is
+    free): a row of a handful to a few tens of columns, built one column at a time."""
+    at = start + count
+    while at > start and idx[at - 1] > j:
+        idx[at] = idx[at - 1]
+        at -= 1
+    idx[at] = j
+
+
 @kernel
 def merge_count(r_ptr, r_idx, h_ptr, h_idx, z_ptr, z_idx, counts) -> None:
     """counts[q] = number of distinct columns in row q of three CSR matrices (sorted rows)."""
@@ -129,11 +140,7 @@ def fill_viscous(
                 j = b_idx[e]
                 if slot[j] < 0:
                     slot[j] = 0
-                    at = r_row + found
-                    while at > r_row and k_idx[at - 1] > j:
-                        k_idx[at] = k_idx[at - 1]
-                        at -= 1
-                    k_idx[at] = j
+                    insert_sorted(k_idx, r_row, found, j)
                     found += 1
         for p in range(m):
             j = k_idx[r_row + p]

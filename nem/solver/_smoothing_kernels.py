@@ -14,6 +14,7 @@ Callers allocate every array (:mod:`nem.jit`).
 from __future__ import annotations
 
 from nem.jit import kernel
+from nem.solver._assembly_kernels import insert_sorted
 
 
 @kernel
@@ -66,11 +67,7 @@ def smoothed_rows(
                 j = phi_idx[e]
                 if slot[j] < 0:
                     slot[j] = 0
-                    at = start + found
-                    while at > start and out_idx[at - 1] > j:
-                        out_idx[at] = out_idx[at - 1]
-                        at -= 1
-                    out_idx[at] = j
+                    insert_sorted(out_idx, start, found, j)
                     found += 1
         for k in range(found):
             slot[out_idx[start + k]] = k
