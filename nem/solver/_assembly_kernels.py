@@ -108,7 +108,12 @@ def weighted_strain(b_ptr, g_r, h, g_z, c, d) -> None:
 
 @kernel
 def node_row_counts(b_ptr, b_idx, n_ptr, n_point, marker, counts) -> None:
-    """counts[i] = number of nodes j that share a point with node i; ``marker`` (n,) = −1."""
+    """counts[i] = number of nodes j that share a point with node i; ``marker`` (n,) = −1.
+
+    The symbolic row counts of any row-wise product: row i's entries ``n_ptr[i]:n_ptr[i + 1]``
+    name rows ``n_point`` of the CSR pattern (b_ptr, b_idx) whose columns it unites (the
+    smoothed SCNI operators use it too).
+    """
     for i in range(len(counts)):
         count = 0
         for a in range(n_ptr[i], n_ptr[i + 1]):

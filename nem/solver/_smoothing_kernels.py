@@ -35,34 +35,21 @@ def group_by_cell(cell, ptr, order, fill) -> None:
 
 
 @kernel
-def smoothed_counts(ptr, order, point, phi_ptr, phi_idx, marker, counts) -> None:
-    """counts[c] = number of nodes in the rows of φ at the points of cell c; marker (n,) = −1."""
-    for c in range(len(counts)):
-        count = 0
-        for a in range(ptr[c], ptr[c + 1]):
-            p = point[order[a]]
-            for e in range(phi_ptr[p], phi_ptr[p + 1]):
-                j = phi_idx[e]
-                if marker[j] != c:
-                    marker[j] = c
-                    count += 1
-        counts[c] = count
-
-
-@kernel
 def smoothed_rows(
-    ptr, order, point, coef, phi_ptr, phi_idx, phi_val, out_ptr, out_idx, out_val, slot
+    ptr, point, coef, phi_ptr, phi_idx, phi_val, out_ptr, out_idx, out_val, slot
 ) -> None:
     """Rows of the three operators (``out_val`` (nnz, 3): r, z, hoop) on sorted columns.
 
-    ``coef`` (entries, 3) holds (a_r, a_z, a_h) of each (cell, point) entry; ``out_ptr`` from
-    :func:`smoothed_counts`; ``slot`` (n,) = −1.
+    The entries of cell c are ``ptr[c]:ptr[c + 1]`` (grouped by :func:`group_by_cell`): their
+    points ``point`` and coefficients ``coef`` (entries, 3) = (a_r, a_z, a_h); ``out_ptr`` from
+    the row counts (``_assembly_kernels.node_row_counts``, the same symbolic product);
+    ``slot`` (n,) = −1.
     """
     for c in range(len(out_ptr) - 1):
         start = out_ptr[c]
         found = 0
         for a in range(ptr[c], ptr[c + 1]):
-            p = point[order[a]]
+            p = point[a]
             for e in range(phi_ptr[p], phi_ptr[p + 1]):
                 j = phi_idx[e]
                 if slot[j] < 0:
@@ -75,12 +62,11 @@ def smoothed_rows(
             out_val[start + k, 1] = 0.0
             out_val[start + k, 2] = 0.0
         for a in range(ptr[c], ptr[c + 1]):
-            entry = order[a]
-            p = point[entry]
+            p = point[a]
             for e in range(phi_ptr[p], phi_ptr[p + 1]):
                 k = start + slot[phi_idx[e]]
-                out_val[k, 0] += coef[entry, 0] * phi_val[e]
-                out_val[k, 1] += coef[entry, 1] * phi_val[e]
-                out_val[k, 2] += coef[entry, 2] * phi_val[e]
+                out_val[k, 0] += coef[a, 0] * phi_val[e]
+                out_val[k, 1] += coef[a, 1] * phi_val[e]
+                out_val[k, 2] += coef[a, 2] * phi_val[e]
         for k in range(found):
             slot[out_idx[start + k]] = -1

@@ -35,6 +35,7 @@ from numpy.typing import NDArray
 
 from nem.geometry.delaunay import signed_areas
 from nem.solver import _smoothing_kernels as kernels
+from nem.solver._assembly_kernels import node_row_counts
 from nem.solver.quadrature import segment_rule, triangle_rule
 
 # shape(nodes, points, domain) -> object with CSR ``values``, ``dr``, ``dz`` (n_points × n_nodes)
@@ -267,13 +268,14 @@ def _smoothed_operators(
     phi_ptr, phi_idx = phi.indptr.astype(np.int64), phi.indices.astype(np.int64)
     ptr, order = np.zeros(n_cells + 1, dtype=np.int64), np.empty(len(cell), dtype=np.int64)
     kernels.group_by_cell(cell, ptr, order, np.empty(n_cells, dtype=np.int64))
+    point, coef = point[order], np.ascontiguousarray(coef[order])  # grouped by cell
     counts = np.empty(n_cells, dtype=np.int64)
-    kernels.smoothed_counts(ptr, order, point, phi_ptr, phi_idx, np.full(n, -1, np.int64), counts)
+    node_row_counts(phi_ptr, phi_idx, ptr, point, np.full(n, -1, np.int64), counts)
     out_ptr = np.zeros(n_cells + 1, dtype=np.int64)
     np.cumsum(counts, out=out_ptr[1:])
     out_idx, out_val = np.empty(out_ptr[-1], dtype=np.int64), np.empty((out_ptr[-1], 3))
-    kernels.smoothed_rows(ptr, order, point, coef, phi_ptr, phi_idx, phi.data, out_ptr, out_idx,
-                          out_val, np.full(n, -1, np.int64))  # fmt: skip
+    kernels.smoothed_rows(ptr, point, coef, phi_ptr, phi_idx, phi.data, out_ptr, out_idx, out_val,
+                          np.full(n, -1, np.int64))  # fmt: skip
     shape = (n_cells, n)
     ops = [sp.csr_matrix((out_val[:, k].copy(), out_idx.copy(), out_ptr.copy()), shape=shape)
            for k in range(3)]  # fmt: skip
