@@ -163,6 +163,21 @@ def test_does_the_radial_spacing_keep_the_target_node_count_within_the_budget():
         assert rule.radial(domain, s_z) == pytest.approx(expected, rel=1e-12)
 
 
+def test_does_a_contact_node_with_no_film_above_it_take_the_thinnest_spacing_of_the_film():
+    # a film 2 × 1 with a plate node at r = 3 beyond it: within a window of s_r = 0.5 that node
+    # sees only itself (a surface node at z = 0), so h = 0 there; its s_z must stay positive
+    nodes = np.array(
+        [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [0.0, 1.0], [1.0, 1.0], [2.0, 0.5], [3.0, 0.0]]
+    )
+    domain = alpha_shape(nodes, 10.0, h=1.0)
+    assert len(domain.orphans) == 0 and domain.node_flags[6] & ON_FREE
+    rule = cloud.SpacingRule(initial=1.0, nodes=len(nodes), local=True)
+    target = rule.target(domain, np.ones(len(nodes)), 0.5)
+    assert cloud.film_thickness(domain, nodes[6:, 0], np.array([0.5]))[0] == 0.0
+    assert target[6, 1] == pytest.approx(target[:6, 1].min(), rel=1e-12) and target[6, 1] > 0.0
+    np.testing.assert_allclose(target[:6, 1], [1.0, 1.0, 0.5, 1.0, 1.0, 0.5], rtol=1e-12)
+
+
 def test_removal_plan_takes_interior_before_boundary_and_never_a_corner_or_the_surface():
     # pairs, each 0.1 apart, far from one another; bits per node
     pairs = {

@@ -10,6 +10,7 @@ import nem.linalg as la
 from fem_baseline import mesh_rectangle, solve_stokes
 from nem import exact
 from nem.linalg import amg
+from nem.linalg.system import relative_residual
 from nem.scene import SceneError, load_scene, parse_scene
 from nem.solver.stepper import NemStepper
 from verification import study_convergence
@@ -139,22 +140,29 @@ def test_does_a_krylov_solve_that_stalls_fall_back_to_direct(monkeypatch):
     system, rhs, rtol = _nem_system()
     exact_x, _ = la.LinearSolver("direct").solve(system, rhs, rtol=rtol)
     monkeypatch.setattr(la, "MAX_ITERATIONS", 2)
-    x, info = la.LinearSolver("krylov").solve(system, rhs, rtol=rtol)
+    solver = la.LinearSolver("krylov")
+    x, info = solver.solve(system, rhs, rtol=rtol)
     assert info["linear_method"] == "direct"
     assert "did not reach" in info["linear_fallback"]
     assert np.allclose(x, exact_x, rtol=0, atol=1e-12 * np.abs(exact_x).max())
+    # the hierarchy that failed is dropped: the next solve builds a fresh one
+    assert not solver.solve(system, rhs, rtol=rtol)[1]["amg_reused"]
 
 
 def test_is_a_krylov_solve_stalled_at_the_round_off_floor_kept():
     """A tolerance below what double precision can certify (1e-18): GMRES stops short of it,
     and the iterate is kept because its residual is at the floor, not sent to the LU."""
     system, rhs, _ = _nem_system()
-    x, info = la.LinearSolver("krylov").solve(system, rhs, rtol=1e-18)
+    solver = la.LinearSolver("krylov")
+    x, info = solver.solve(system, rhs, rtol=1e-18)
     floor = la.attainable_residual(system.matrix, x, rhs)
     assert 1e-18 < floor < 1e-12
     assert info["linear_method"] == "krylov" and info["ordering"] is None
     assert "round-off floor" in info["linear_fallback"]
     assert 1e-18 < info["linear_residual"] <= floor
+    assert info["linear_residual"] == relative_residual(system.matrix, x, rhs)
+    # the hierarchy did what double precision allows: the next solve reuses it
+    assert solver.solve(system, 1.01 * rhs, rtol=1e-18)[1]["amg_reused"]
 
 
 def test_is_the_round_off_floor_above_the_rounding_of_the_residual():

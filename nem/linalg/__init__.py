@@ -201,7 +201,8 @@ class LinearSolver:
                 info["linear_method"] = "direct"
         if x is None:
             x, info["ordering"], _ = direct_solve(system.matrix, rhs, pivot_free=system.pivot_free)
-        info["linear_residual"] = relative_residual(system.matrix, x, rhs)
+        if "linear_residual" not in info:  # (a stalled GMRES iterate kept has it already)
+            info["linear_residual"] = relative_residual(system.matrix, x, rhs)
         info["solve_s"] = time.perf_counter() - tic
         # CPU time of this process: the wall time of a quiet machine (one BLAS thread), kept
         # because benchmarks here run beside other jobs
@@ -246,8 +247,10 @@ class LinearSolver:
         iterations = len(residuals)
         info["linear_iterations"] = iterations
         if status != 0 or not np.all(np.isfinite(y)):
-            self._amg = None
-            return self._stalled(system, rhs, d * y, rtol, info)
+            x, accepted = self._stalled(system, rhs, d * y, rtol, info)
+            if not accepted:  # the hierarchy failed this system: the next solve builds anew
+                self._amg = None
+            return x, accepted
         # iterations per decade of (preconditioned) residual reduction: rebuild a reused
         # hierarchy that has become much slower than the fresh one
         gained = np.log10(residuals[0] / residuals[-1]) if iterations > 1 else 0.0
@@ -261,13 +264,15 @@ class LinearSolver:
     @staticmethod
     def _stalled(system: SaddlePoint, rhs: NDArray, x: NDArray, rtol: float, info: dict):
         """A GMRES iterate that missed rtol: kept (converged) if its residual is at the round-off
-        floor (``attainable_residual``), which no solve can certify below; else (None, False)."""
+        floor (``attainable_residual``), which no solve can certify below; else (None, False).
+        A kept iterate keeps the AMG hierarchy: it did what double precision allows."""
         if not np.all(np.isfinite(x)):
             return None, False
         residual = relative_residual(system.matrix, x, rhs)
         floor = attainable_residual(system.matrix, x, rhs)
         if residual > floor:
             return None, False
+        info["linear_residual"] = residual
         info["linear_fallback"] = (
             f"GMRES stalled at residual {residual:.2e} above rtol {rtol:.1e}, within the "
             f"round-off floor {floor:.1e}: accepted"

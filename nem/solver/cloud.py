@@ -122,9 +122,15 @@ class SpacingRule:
         if not self.local:
             return np.full((n, 2), self.initial)
         h = film_thickness(domain, domain.nodes[:, 0], np.full(n, s_r))
-        # a node above the film's own top cannot be: h is at least its height (and > 0)
-        h = np.maximum(h, domain.nodes[:, 1])
-        s_z = np.maximum(h / layers, np.finfo(float).tiny)
+        # a node above the film's own top cannot be: h is at least its height
+        s_z = np.maximum(h, domain.nodes[:, 1]) / layers
+        # h = 0 where the window holds only surface nodes on the plate (the contact line of a
+        # rim rolled onto it): such a node takes the thinnest spacing the rest of the film has
+        # (s_z = 0 would make its metric, and the α-shape's, degenerate)
+        resolved = s_z > 0.0
+        if not resolved.any():
+            raise ValueError("no node has any film above it: the target spacing is undefined")
+        s_z = np.where(resolved, s_z, s_z[resolved].min())
         return np.column_stack([np.full(n, self.radial(domain, s_z)), s_z])
 
 
