@@ -147,7 +147,9 @@ def _advance(stepper: Stepper, schedule: Schedule, attempt: TimeStep) -> tuple[T
     rejected: list[str] = []
     while True:
         if adaptive and attempt.dt < smallest:
-            why = f" after {len(rejected)} rejected attempts, last: {rejected[-1]}" * bool(rejected)
+            why = ""
+            if rejected:
+                why = f" after {len(rejected)} rejected attempts, last: {rejected[-1]}"
             raise BlowUp(
                 f"Δt = {attempt.dt:.3g} s ({attempt.criterion}) is below time.dt_min = "
                 f"{smallest:.3g} s{why}"

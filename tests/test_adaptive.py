@@ -175,6 +175,21 @@ def test_does_a_step_below_dt_min_stop_the_run_with_the_reason():
     assert len(result.records) == 1
 
 
+def test_does_a_first_proposal_below_dt_min_stop_the_run_with_the_reason():
+    scene = adaptive(dt=0.5, dt_min=1e-3)
+    result = run(scene, Scripted(proposal=lambda t: 1e-4), None, progress=False)
+    assert result.status == "failed"
+    assert "Δt = 0.0001 s (scripted) is below time.dt_min" in result.reason
+    assert "rejected" not in result.reason
+
+
+def test_is_an_output_interval_below_the_smallest_step_refused():
+    with pytest.raises(SceneError) as caught:
+        adaptive(dt=0.5).with_overrides({"output.interval": 1e-7})
+    assert caught.value.field == "output.interval" and "5e-07" in str(caught.value)
+    adaptive(dt=0.5).with_overrides({"output.interval": 5e-7})  # the smallest step itself is fine
+
+
 def test_is_a_rejected_step_a_blow_up_of_a_fixed_step_run():
     result = run(parse_scene(variant()), Scripted(limit=0.001), None, progress=False)
     assert result.status == "failed" and "> 0.001" in result.reason

@@ -464,7 +464,20 @@ class Scene(Section):
                 field="geometry.gap",
             )
 
+    def _check_output_interval(self) -> None:
+        """An adaptive run's steps land on the output times: a shorter interval than the
+        smallest step would stop it at its first output."""
+        interval, time = self.output.interval, self.time
+        if time.adaptive and interval is not None and interval < time.smallest_step:
+            raise SceneError(
+                f"output.interval = {interval!r} is not allowed: an adaptive run lands a step on "
+                f"every output time, so it must be >= the smallest step time.dt_min = "
+                f"{time.smallest_step:g} [s]",
+                field="output.interval",
+            )
+
     def _cross_check(self) -> None:
+        self._check_output_interval()
         self._check_orientation_method()
         self._check_inertia()
         self._check_volume_correction()
