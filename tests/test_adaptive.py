@@ -349,3 +349,20 @@ def test_is_a_solve_with_a_node_far_faster_than_the_step_before_refused(monkeypa
         stepper.advance(scene.time.dt)
     monkeypatch.undo()
     stepper.advance(scene.time.dt)  # an ordinary step is not refused
+
+
+def test_does_the_ensembles_jitter_move_only_nodes_off_the_plate_and_axis_and_repeat():
+    from verification.study_spin_ensemble import JITTER, jittered, spread
+
+    nodes = np.array([[0.0, 0.0], [0.0, 1.0], [1.0, 0.0], [1.0, 1.0], [2.0, 0.5]])
+    np.testing.assert_array_equal(jittered(nodes, 0, 1.0), nodes)
+    moved = jittered(nodes, 3, 2.0)
+    np.testing.assert_array_equal(moved[:3], nodes[:3])  # axis, plate and their corner stay
+    step = np.abs(moved[3:] - nodes[3:])
+    assert np.all(step > 0.0) and np.all(step < 10 * JITTER * 2.0)
+    np.testing.assert_array_equal(jittered(nodes, 3, 2.0), moved)
+    assert not np.array_equal(jittered(nodes, 4, 2.0), moved)
+    stats = spread([1.0, 2.0, 4.0])
+    assert (stats["min"], stats["max"], stats["mean"]) == (1.0, 4.0, pytest.approx(7 / 3))
+    assert stats["std"] == pytest.approx(np.std([1.0, 2.0, 4.0], ddof=1))
+    assert spread([5.0])["std"] == 0.0

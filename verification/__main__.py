@@ -33,6 +33,7 @@ STUDIES = (
     "work_precision",
     "stability",
     "spin_long",
+    "spin_ensemble",
     "rheology",
     "paper_figures",
     "impact",

@@ -37,6 +37,7 @@ import numpy as np
 
 from nem import driver
 from nem.scene import load_scene
+from nem.solver.stepper import NemStepper
 from nem.solvers import make_stepper
 from verification.report import REPO
 from verification.study_stability.runs import EIG_TOL, Guarded
@@ -123,8 +124,9 @@ def through_thickness(nodes: np.ndarray, a: np.ndarray, r0: float, width: float)
     }
 
 
-def _run(label: str, key: str, scene, solver: str) -> LongRun:
-    stepper = make_stepper(scene, solver)
+def long_run(label: str, key: str, scene, solver: str, nodes: np.ndarray | None = None) -> LongRun:
+    """One long run; ``nodes``: NEM's initial cloud instead of the scene's."""
+    stepper = make_stepper(scene, solver) if nodes is None else NemStepper(scene, nodes=nodes)
     tic = time.perf_counter()
     res = driver.run(scene, Guarded(stepper), None, progress=False)
     wall = time.perf_counter() - tic
@@ -151,10 +153,10 @@ def sweep(quick: bool) -> list[LongRun]:
         # a is evolved (and its change per step bounds Δt) where it acts on the flow, N_p > 0: the
         # Newtonian run skips it (1155 steps to t = 48.7 s with a, 841 to 60 s without)
         scene = base.with_overrides({"suspension.Np": Np, "output.orientation": Np > 0})
-        runs.append(_run(f"NEM, N_p = {Np:g}", f"spin_long.nem.np_{Np:g}", scene, "nem"))
+        runs.append(long_run(f"NEM, N_p = {Np:g}", f"spin_long.nem.np_{Np:g}", scene, "nem"))
     for solver in fem:
         key = f"spin_long.{solver.replace('-', '_')}"
-        runs.append(_run(f"FEM {solver}", key, base, solver))
+        runs.append(long_run(f"FEM {solver}", key, base, solver))
     return runs
 
 
