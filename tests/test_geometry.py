@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from scipy.spatial import Delaunay
+from scipy.spatial import ConvexHull, Delaunay
 
 from nem.errors import InputError
 from nem.geometry import (
@@ -18,6 +18,7 @@ from nem.geometry import (
 )
 from nem.geometry.delaunay import (
     area_average_to_nodes,
+    flat,
     half_edges,
     oriented,
     signed_areas,
@@ -257,3 +258,30 @@ def test_area_average_to_nodes_is_the_area_weighted_mean_of_the_touching_triangl
     # the same sums in another order: equal to a few ulps of the values
     np.testing.assert_allclose(got, expected, rtol=1e-13, atol=1e-15)
     assert got[-1] == 0.0
+
+
+def _hull_edge_split_with_a_flat_sliver():
+    """A random cloud with one convex-hull edge split at its midpoint, for which qhull returns
+    the flat triangle (end, midpoint, end): the first such of seed 0."""
+    rng = np.random.default_rng(0)
+    while True:
+        p = rng.random((30, 2))
+        i, j = ConvexHull(p).simplices[0]
+        p = np.vstack([p, 0.5 * (p[i] + p[j])])
+        tri = triangulate(p)
+        if np.abs(signed_areas(p, tri.simplices)).min() < 1e-14:
+            return p, tri
+
+
+def test_is_qhulls_flat_sliver_of_a_split_hull_edge_never_kept_for_an_inside_node():
+    nodes, tri = _hull_edge_split_with_a_flat_sliver()
+    triangles = tri.simplices
+    sliver = flat(nodes, triangles)
+    assert sliver.sum() == 1 and 30 in triangles[sliver][0]
+    assert not flat(nodes, triangles[~sliver]).any()  # the cloud's other triangles are not flat
+    # the midpoint counts as inside: its triangles are kept whatever their size, but not that one
+    inside = np.zeros(len(nodes), dtype=bool)
+    inside[30] = True
+    domain = alpha_shape(nodes, 1.5, spacing=np.full((len(nodes), 2), 0.2), inside=inside)
+    assert not flat(nodes, domain.triangles).any()
+    assert len(domain.orphans) == 0

@@ -101,12 +101,16 @@ def run(report) -> None:
             report.figure(f"{run.key}.status", run.status)
         within = sum(abs(d) < VOLUME_LIMIT for d in drift)
         row = [f"N_p = {Np:g}", f"{finished}/{len(runs)}", f"{within}/{len(runs)}"]
-        for name, values in (("volume_drift", drift), ("h_axis_over_H", height), ("slope", slope)):
+        for name, values, style in (
+            ("volume_drift", drift, "+.2%"),
+            ("h_axis_over_H", height, ".4g"),
+            ("slope", slope, ".4g"),
+        ):
             stats = spread(values)
             for part, value in stats.items():
                 report.figure(f"spin_ensemble.np_{Np:g}.{name}.{part}", value)
-            low, high, mean, std = stats.values()
-            row.append(f"{low:.4g} … {high:.4g} ({mean:.4g} ± {std:.2g})")
+            low, high, mean, std = (format(v, style) for v in stats.values())
+            row.append(f"{low} … {high} ({mean} ± {std.lstrip('+')})")
         rows.append(row)
     report.table(
         [

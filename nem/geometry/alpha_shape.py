@@ -21,6 +21,7 @@ from nem.errors import InputError
 from nem.geometry.boundary import edge_spacing, plate_and_axis
 from nem.geometry.delaunay import (
     circumcircles,
+    flat,
     nodal_spacing,
     oriented,
     signed_areas,
@@ -170,8 +171,8 @@ def alpha_shape(
         inner = np.asarray(inside, dtype=bool)
         if inner.shape != (len(x),):
             raise InputError(f"inside must have shape ({len(x)},), got {inner.shape}")
-        # never a flat triangle (infinite circumradius: qhull's slivers of collinear nodes)
-        keep |= inner[all_tri].any(axis=1) & np.isfinite(radius2)
+        # never a flat triangle (qhull's slivers of collinear nodes: an area of round-off)
+        keep |= inner[all_tri].any(axis=1) & ~flat(x, all_tri)
     if spacing is not None:
         coarse = alpha * mean.max(axis=1)
         _keep_one_triangle_per_node(keep, x, all_tri, radius2, coarse)

@@ -168,6 +168,22 @@ def signed_areas(nodes: np.ndarray, triangles: np.ndarray) -> np.ndarray:
     return 0.5 * (e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
 
 
+#: A triangle is flat when |b × c| is at most this many rounding units of computing it:
+#: ε · max|x| · longest edge (the differences b, c carry ε|x| each).
+FLAT_ROUNDING = 16.0
+
+
+def flat(nodes: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """Triangles whose area is round-off, (m,) bool: qhull returns such a sliver for three
+    collinear hull nodes (a hull edge split at its midpoint gives one in about 1 of 20 random
+    clouds), with a huge but finite circumradius and an area 1e-17 of its squared edge."""
+    x = nodes[triangles]  # (m, 3, 2)
+    longest = np.linalg.norm(x - np.roll(x, 1, axis=1), axis=2).max(axis=1)
+    size = np.abs(x).max(axis=(1, 2))
+    cross = 2.0 * np.abs(signed_areas(nodes, triangles))
+    return cross <= FLAT_ROUNDING * np.finfo(float).eps * size * longest
+
+
 def triangle_volumes(nodes: np.ndarray, triangles: np.ndarray) -> np.ndarray:
     """∫ r dA of each triangle, shape (m,): |A| times the centroid's r (exact, r is linear).
 
