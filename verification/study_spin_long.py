@@ -126,6 +126,8 @@ def through_thickness(nodes: np.ndarray, a: np.ndarray, r0: float, width: float)
 
 def long_run(label: str, key: str, scene, solver: str, nodes: np.ndarray | None = None) -> LongRun:
     """One long run; ``nodes``: NEM's initial cloud instead of the scene's."""
+    if nodes is not None and solver != "nem":
+        raise ValueError(f"an initial cloud is NEM's: solver {solver!r} meshes the scene itself")
     stepper = make_stepper(scene, solver) if nodes is None else NemStepper(scene, nodes=nodes)
     tic = time.perf_counter()
     res = driver.run(scene, Guarded(stepper), None, progress=False)
