@@ -95,10 +95,13 @@ def run(report) -> None:
             height.append(float(h[-1] / H))
             slope.append(s / (4.0 * K))
             finished += run.status == "ok"
-            for name, value in (("volume_drift", drift[-1]), ("h_axis_over_H_end", height[-1])):
+            for name, value in (
+                ("volume_drift", drift[-1]),
+                ("h_axis_over_H_end", height[-1]),
+                ("late_slope_over_4K", slope[-1]),
+                ("status", run.status),
+            ):
                 report.figure(f"{run.key}.{name}", value)
-            report.figure(f"{run.key}.late_slope_over_4K", slope[-1])
-            report.figure(f"{run.key}.status", run.status)
         within = sum(abs(d) < VOLUME_LIMIT for d in drift)
         row = [f"N_p = {Np:g}", f"{finished}/{len(runs)}", f"{within}/{len(runs)}"]
         for name, values, style in (
