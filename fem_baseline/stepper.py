@@ -85,6 +85,8 @@ class FemStepper:
         self.on_plate = plate_and_axis(mesh.p.T, edge_spacing(mesh.p.T, mesh.t.T))[0]
         # velocity DOFs carried between steps (inertia only; set by the first solve)
         self.history: VelocityHistory | None = None
+        # vertex velocities of the last steps (position_update = "ab2" only)
+        self.vertex_history: VelocityHistory | None = None
         self.step_count = 0
         s = scene.suspension
         self.evolve_a = s.Np > 0 or scene.output.orientation
@@ -116,6 +118,8 @@ class FemStepper:
             self.solution = self._initial_state()
         else:
             self.solution = self._solve(self.mesh, self.a)
+        if self.scene.time.position_update == "ab2":
+            self.vertex_history = VelocityHistory(self.solution.velocity_at_vertices())
 
     def propose_dt(self) -> TimeStep:
         """The largest Δt the criteria of ``nem.solver.timestep`` allow on the vertices."""
@@ -135,26 +139,36 @@ class FemStepper:
         A failed step (inverted element, non-finite solution) restores the state and raises
         ``StepRejected`` with a smaller Δt.
         """
-        saved = (self.mesh, self.a, self.solution, self.step_count, self.on_plate, self.history)
+        names = ("mesh", "a", "solution", "step_count", "on_plate", "history", "vertex_history")
+        saved = {name: getattr(self, name) for name in names}
         try:
             self._step(dt)
         except BlowUp as exc:
-            self.mesh, self.a, self.solution, self.step_count, self.on_plate, self.history = saved
+            for name, value in saved.items():
+                setattr(self, name, value)
             raise StepRejected(exc.reason, RETRY_FACTOR * dt) from exc
 
     def _step(self, dt: float) -> None:
         self.step_count += 1
         sol = self.solution
-        if self.scene.time.position_update == "midpoint":
+        update, past = self.scene.time.position_update, self.vertex_history
+        adams = update == "ab2" and past.previous is not None
+        if update == "midpoint" or (update == "ab2" and not adams):  # AB2's first step: midpoint
             half, w = self._moved(self.mesh, sol.velocity_at_vertices(), 0.5 * dt)
             sol = self._solve(half, self.a, self._inertia(w, 0.5 * dt, "euler"))
-        new, w = self._moved(self.mesh, sol.velocity_at_vertices(), dt)
+        v = sol.velocity_at_vertices()
+        if adams:
+            v = past.extrapolated(dt)
+            v[self.on_plate] = 0.0  # a vertex that landed last step has v^{n−1} ≠ 0
+        new, w = self._moved(self.mesh, v, dt)
         if self.evolve_a:
-            self.a = self._transport(new, w, sol, dt)
+            self.a = self._transport(new, w, v, sol, dt)
         self.mesh = new
         self.solution = self._solve(new, self.a, self._inertia(w, dt))
         if self.history is not None:
             self.history = self.history.advanced(self.solution.u, dt)
+        if past is not None:
+            self.vertex_history = past.advanced(self.solution.velocity_at_vertices(), dt)
 
     def snapshot(self) -> Snapshot:
         """Vertices, triangles, fields and the step record (DESIGN §3 output, plus quality)."""
@@ -294,10 +308,12 @@ class FemStepper:
         g = sol.velocity_gradient_at_vertices()
         return kinematics.velocity_gradient(mesh.p[0], v[:, 0], *g.T)
 
-    def _transport(self, new: MeshTri, w: NDArray, sol: StokesSolution, dt: float) -> NDArray:
-        """Orientation at the new vertices: semi-Lagrangian transport, then ``orientation.step``."""
+    def _transport(
+        self, new: MeshTri, w: NDArray, v: NDArray, sol: StokesSolution, dt: float
+    ) -> NDArray:
+        """Orientation at the new vertices: semi-Lagrangian transport with the vertex velocity
+        ``v`` of the move, then ``orientation.step`` with the gradient of ``sol``."""
         old = self.mesh
-        v = sol.velocity_at_vertices()
         L = self._vertex_gradient(old, sol)
         departure = old.p.T - dt * (v - w)  # x_new − Δt v = x_old − Δt (v − v_mesh)
         a_dep = ale.interpolate_p1(old, self.a, departure)

@@ -27,17 +27,28 @@ FILM = {
 }
 
 
-def test_flat_film_height_follows_ebp_after_a_few_steps():
-    scene = parse_scene(FILM)
+def _film_height_error(position_update: str, steps: int) -> tuple[float, dict]:
+    """h_axis / h_EBP − 1 of the flat film at t = 0.05 s in ``steps`` steps, and the record."""
+    dt = 0.05 / steps
+    time = {"dt": dt, "steps": steps, "position_update": position_update}
+    scene = parse_scene({**FILM, "time": time})
     st = FemStepper(scene, "fem-p2p1")
     st.solve()
-    for _ in range(5):
-        st.advance(0.01)
+    for _ in range(steps):
+        st.advance(dt)
     rec = st.snapshot().record
     f = scene.fluid
     h = exact.film_thickness(0.05, 1e-3, viscosity=f.viscosity, density=f.density, omega=f.omega)
-    # Midpoint positions: O(dt²) ≈ 1e-4 relative in h; the velocity is near exact (P2–P1).
-    assert abs(rec["h_axis"] / h - 1) < 1e-3, rec["h_axis"] / h - 1
+    return rec["h_axis"] / h - 1.0, rec
+
+
+@pytest.mark.parametrize("position_update", ["midpoint", "ab2"])
+def test_flat_film_height_follows_ebp_to_second_order_in_dt(position_update):
+    # the velocity is near exact (P2–P1): the error is the position update's, O(Δt²)
+    coarse, rec = _film_height_error(position_update, 5)
+    fine, _ = _film_height_error(position_update, 10)
+    assert abs(coarse) < 1e-3, coarse
+    assert abs(coarse / fine) > 3.0, (coarse, fine)  # 4 for second order; Euler gives 2
     assert rec["n_inverted"] == 0 and rec["min_angle_deg"] > 20
 
 

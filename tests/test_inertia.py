@@ -33,6 +33,17 @@ def test_is_the_first_bdf2_step_backward_euler():
         inertia.bdf_coefficients("bdf3", 0.1, None)
 
 
+@pytest.mark.parametrize("ratio", [1.0, 0.5, 2.0])
+def test_is_the_adams_bashforth_velocity_v_at_the_half_step_when_v_is_linear_in_time(ratio):
+    """x^{n+1} − x^n = Δt · extrapolated(Δt) is the exact move when v is linear in t."""
+    dt, dt_prev = 0.3, 0.3 / ratio
+    v = lambda t: np.array([[1.0 + 2.0 * t, -3.0 * t]])  # noqa: E731
+    history = inertia.VelocityHistory(v(-dt_prev)).advanced(v(0.0), dt_prev)
+    np.testing.assert_allclose(history.extrapolated(dt), v(0.5 * dt), rtol=1e-14)
+    with pytest.raises(ValueError, match="previous step"):
+        inertia.VelocityHistory(v(0.0)).extrapolated(dt)
+
+
 @pytest.fixture(scope="module")
 def impact_rules():
     g = IMPACT.with_overrides({"geometry.nodes": 150}).geometry
@@ -61,12 +72,12 @@ def test_does_the_mass_matrix_carry_the_body_force_and_the_volume(impact_rules, 
 
 
 @pytest.mark.parametrize("mass", inertia.MASSES)
-@pytest.mark.parametrize("position_update", ["euler", "midpoint"])
+@pytest.mark.parametrize("position_update", ["euler", "midpoint", "ab2"])
 def test_does_a_drop_fall_freely_to_round_off(position_update, mass):
     scene = IMPACT.with_overrides({"inertia.mass": mass})
     fall = checks.free_fall(scene, 150, 4, position_update)
     assert max(fall.velocity_error, fall.radial_velocity, fall.shape_change) <= 1e-13
-    if position_update == "midpoint":  # x = x₀ + U t − g t²/2 exactly
+    if position_update != "euler":  # x = x₀ + U t − g t²/2 exactly (AB2: v is linear in t)
         assert fall.position_error <= 1e-13
     else:  # the Euler node update is first order in position: g t Δt / 2
         t, dt = 4 * scene.time.dt, scene.time.dt

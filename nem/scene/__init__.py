@@ -57,7 +57,8 @@ Sections and fields (``*`` = required; defaults otherwise)
     ``nem.physics.orientation.allowed_methods(closure)`` (default
     ``default_method(closure)``: ``"exact"`` for the quadratic closure, ``"rk4"`` for the
     others, which ``"exact"`` does not integrate); ``position_update`` ``"euler"`` |
-    ``"midpoint"`` (default ``"euler"``).
+    ``"midpoint"`` | ``"ab2"`` (Adams–Bashforth 2 from the last two solves: one solve a step,
+    the first step midpoint; default ``"euler"``).
 ``[inertia]``
     ``enabled`` bool, ρ Dv/Dt in the momentum equation (default false: Stokes flow; refused with
     ``fluid.omega`` > 0, whose rotating frame would need Coriolis and v_θ); ``scheme``

@@ -56,7 +56,7 @@ SHAPES = ("gaussian_drop", "flat_film", "sphere")
 #: Lateral side r = R of a film piece: free, or the exact EBP traction / velocity (both steppers).
 LATERAL = ("free", "exact_traction", "exact_velocity")
 #: Node / vertex update over a step, implemented by both steppers' ``advance``.
-POSITION_UPDATES = ("euler", "midpoint")
+POSITION_UPDATES = ("euler", "midpoint", "ab2")
 MIN_NODES = 20
 
 

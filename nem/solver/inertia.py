@@ -39,7 +39,10 @@ MASSES: tuple[str, ...] = ("consistent", "lumped")
 
 @dataclass(frozen=True)
 class VelocityHistory:
-    """Velocities carried by the nodes: v^n (n, 2), v^{n−1} (or None) and the last step Δt_{n−1}."""
+    """Velocities carried by the nodes: v^n (n, 2), v^{n−1} (or None) and the last step Δt_{n−1}.
+
+    Inertia's ρ Dv/Dt reads them, and so does the Adams–Bashforth node update
+    (``time.position_update = "ab2"``, :meth:`extrapolated`)."""
 
     current: NDArray
     previous: NDArray | None = None
@@ -48,6 +51,16 @@ class VelocityHistory:
     def advanced(self, velocity: NDArray, dt: float) -> VelocityHistory:
         """The history after a step of ``dt`` that ended with ``velocity`` (n, 2)."""
         return VelocityHistory(np.array(velocity, dtype=float), self.current, float(dt))
+
+    def extrapolated(self, dt: float) -> NDArray:
+        """v at t_n + Δt/2, linear in t through v^{n−1} and v^n: (1 + ω/2) v^n − (ω/2) v^{n−1},
+        ω = Δt / Δt_{n−1}; x^{n+1} = x^n + Δt times it is the variable-step second-order
+        Adams–Bashforth update (Hairer, Nørsett & Wanner, Solving ODEs I, §III.5), exact when
+        v is linear in t. Needs a previous step."""
+        if self.previous is None or self.dt_previous is None:
+            raise ValueError("the Adams–Bashforth velocity needs the velocity of a previous step")
+        half = 0.5 * dt / self.dt_previous
+        return (1.0 + half) * self.current - half * self.previous
 
     def appended(self, weights: sp.spmatrix) -> VelocityHistory:
         """New nodes appended with the velocities ``weights @ v`` (rows: interpolation weights

@@ -2,8 +2,9 @@
 
 Per step: orientation a at the nodes by ``nem.physics.orientation.step`` with the nodal velocity
 gradient (SCNI-smoothed; the seed's eq. 30 is undefined at the nodes); nodes move with the fluid,
-x ← x + Δt v (eq. 27, or the midpoint rule); Delaunay + α-shape again; the mixed Stokes problem
-is solved on the new cloud. A node that reaches the plate is put on it and sticks (no slip).
+x ← x + Δt v (eq. 27, the midpoint rule, or Adams–Bashforth 2 from the carried velocities);
+Delaunay + α-shape again; the mixed Stokes problem is solved on the new cloud. A node that
+reaches the plate is put on it and sticks (no slip).
 With ``[inertia] enabled`` the solve carries ρ Dv/Dt (``nem.solver.inertia``): the nodes carry
 their velocities between steps, the step-0 velocity is the scene's initial one, not a solve.
 
@@ -152,6 +153,8 @@ class NemStepper(CloudEdits):
             self.solution = self._initial_state()
         else:
             self.solution = self._solve_stokes(dt, scheme)
+        if self.history is None and self.scene.time.position_update == "ab2":
+            self.history = inertia.VelocityHistory(self.solution.velocity)
         # the target spacing of the next step, from the thickness of this film
         self.target = self.spacing_rule.target(
             self.domain, self.layers, float(self.target[:, 0].max())
@@ -257,10 +260,16 @@ class NemStepper(CloudEdits):
             )
         start, start_domain = self.nodes.copy(), self.domain
         fastest = float(np.linalg.norm(self.solution.velocity, axis=1).max())
-        if self.scene.time.position_update == "midpoint":
+        update = self.scene.time.position_update
+        adams = update == "ab2" and self.history.previous is not None
+        if update == "midpoint" or (update == "ab2" and not adams):  # AB2's first step: midpoint
             self._move(start, 0.5 * dt, self.solution.velocity)
             self.solve(0.5 * dt, "euler")
-        waiting = self._move(start, dt, self.solution.velocity)
+        velocity = self.solution.velocity
+        if adams:
+            velocity = self.history.extrapolated(dt)
+            velocity[self.on_plate] = 0.0  # a node that landed last step has v^{n−1} ≠ 0
+        waiting = self._move(start, dt, velocity)
         # the fluid volume the move alone gives: inside the last domain's boundary, carried
         # (Green: the signed volumes of its triangles; |A| would count an inverted one twice)
         moved = polygon_volume(self.nodes, start_domain.boundary_edges)

@@ -24,6 +24,7 @@ CONFIGS = (  # (orientation method, node update)
     ("rk4", "euler"),
     ("exact", "euler"),
     ("exact", "midpoint"),
+    ("exact", "ab2"),
 )
 
 
