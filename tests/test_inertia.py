@@ -37,7 +37,10 @@ def test_is_the_first_bdf2_step_backward_euler():
 def test_is_the_adams_bashforth_velocity_v_at_the_half_step_when_v_is_linear_in_time(ratio):
     """x^{n+1} − x^n = Δt · extrapolated(Δt) is the exact move when v is linear in t."""
     dt, dt_prev = 0.3, 0.3 / ratio
-    v = lambda t: np.array([[1.0 + 2.0 * t, -3.0 * t]])  # noqa: E731
+
+    def v(t: float) -> np.ndarray:
+        return np.array([[1.0 + 2.0 * t, -3.0 * t]])
+
     history = inertia.VelocityHistory(v(-dt_prev)).advanced(v(0.0), dt_prev)
     np.testing.assert_allclose(history.extrapolated(dt), v(0.5 * dt), rtol=1e-14)
     with pytest.raises(ValueError, match="previous step"):
