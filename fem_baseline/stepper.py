@@ -126,7 +126,7 @@ class FemStepper:
         sol = self.solution
         return proposed_step(
             self.scene.time,
-            self._vertex_gradient(self.mesh, sol),
+            self._vertex_gradient(sol),
             sol.velocity_at_vertices(),
             edge_spacing(self.mesh.p.T, self.mesh.t.T),
             a=self.a if self.evolve_a else None,
@@ -154,8 +154,12 @@ class FemStepper:
         update, past = self.scene.time.position_update, self.vertex_history
         adams = update == "ab2" and past.previous is not None
         if update == "midpoint" or (update == "ab2" and not adams):  # AB2's first step: midpoint
-            half, w = self._moved(self.mesh, sol.velocity_at_vertices(), 0.5 * dt)
-            sol = self._solve(half, self.a, self._inertia(w, 0.5 * dt, "euler"))
+            # the predictor solves at t_n + Δt/2 with a^{n+1/2}; the corrector's transport takes
+            # the gradient of that solve: both halves second order in Δt
+            v = sol.velocity_at_vertices()
+            half, w = self._moved(self.mesh, v, 0.5 * dt)
+            a = self._transport(half, w, v, sol, 0.5 * dt) if self.evolve_a else self.a
+            sol = self._solve(half, a, self._inertia(w, 0.5 * dt, "euler"))
         v = sol.velocity_at_vertices()
         if adams:
             v = past.extrapolated(dt)
@@ -302,19 +306,21 @@ class FemStepper:
         return sol
 
     @staticmethod
-    def _vertex_gradient(mesh: MeshTri, sol: StokesSolution) -> NDArray:
-        """Velocity gradient L (n, 3, 3) at the vertices of ``mesh``."""
+    def _vertex_gradient(sol: StokesSolution) -> NDArray:
+        """Velocity gradient L (n, 3, 3) at the vertices of the mesh ``sol`` was solved on."""
         v = sol.velocity_at_vertices()
         g = sol.velocity_gradient_at_vertices()
-        return kinematics.velocity_gradient(mesh.p[0], v[:, 0], *g.T)
+        r = sol.velocity_basis.mesh.p[0]
+        return kinematics.velocity_gradient(r, v[:, 0], *g.T)
 
     def _transport(
         self, new: MeshTri, w: NDArray, v: NDArray, sol: StokesSolution, dt: float
     ) -> NDArray:
         """Orientation at the new vertices: semi-Lagrangian transport with the vertex velocity
-        ``v`` of the move, then ``orientation.step`` with the gradient of ``sol``."""
+        ``v`` of the move, then ``orientation.step`` with the gradient of ``sol`` (at the
+        vertices, carried with the mesh's numbering)."""
         old = self.mesh
-        L = self._vertex_gradient(old, sol)
+        L = self._vertex_gradient(sol)
         departure = old.p.T - dt * (v - w)  # x_new − Δt v = x_old − Δt (v − v_mesh)
         a_dep = ale.interpolate_p1(old, self.a, departure)
         L_dep = ale.interpolate_p1(old, L, departure)

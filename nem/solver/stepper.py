@@ -2,7 +2,8 @@
 
 Per step: orientation a at the nodes by ``nem.physics.orientation.step`` with the nodal velocity
 gradient (SCNI-smoothed; the seed's eq. 30 is undefined at the nodes); nodes move with the fluid,
-x ← x + Δt v (eq. 27, the midpoint rule, or Adams–Bashforth 2 from the carried velocities);
+x ← x + Δt v (eq. 27, the midpoint rule, or Adams–Bashforth 2 from the carried velocities). The
+midpoint predictor solves at t_n + Δt/2 with a^{n+1/2}, and a^{n+1} takes its gradient;
 Delaunay + α-shape again; the mixed Stokes problem is solved on the new cloud. A node that
 reaches the plate is put on it and sticks (no slip).
 With ``[inertia] enabled`` the solve carries ρ Dv/Dt (``nem.solver.inertia``): the nodes carry
@@ -242,29 +243,38 @@ class NemStepper(CloudEdits):
         self._gradient = (self.solution, L)
         return L
 
+    def _orientation_step(self, a: NDArray, dt: float) -> NDArray:
+        """a after ``dt`` with the L of the current solve held (``nem.physics.orientation.step``);
+        ``a`` itself when the scene carries no orientation."""
+        if not self.evolve_orientation:
+            return a
+        s = self.scene.suspension
+        return orientation.step(
+            a,
+            self.velocity_gradient(),
+            dt,
+            k=s.k,
+            Dr=s.Dr,
+            method=self.scene.time.orientation_method,
+            closure=s.closure,
+        )
+
     def _step(self, dt: float) -> None:
         """Orientation, move, cloud, solve (``advance`` restores the state if this fails)."""
         # refuse a step that would tangle the cloud before any work is spent on it (the
         # orientation update of a huge ‖Δt L‖ is bounded, but pointless)
         self._check_displacement(dt, self.solution.velocity)
-        if self.evolve_orientation:
-            s = self.scene.suspension
-            self.a = orientation.step(
-                self.a,
-                self.velocity_gradient(),
-                dt,
-                k=s.k,
-                Dr=s.Dr,
-                method=self.scene.time.orientation_method,
-                closure=s.closure,
-            )
-        start, start_domain = self.nodes.copy(), self.domain
+        start, start_domain, start_a = self.nodes.copy(), self.domain, self.a
         fastest = float(np.linalg.norm(self.solution.velocity, axis=1).max())
         update = self.scene.time.position_update
         adams = update == "ab2" and self.history.previous is not None
         if update == "midpoint" or (update == "ab2" and not adams):  # AB2's first step: midpoint
+            # the predictor solves at t_n + Δt/2 with a^{n+1/2}; the corrector's orientation
+            # step takes the gradient of that solve: both halves second order in Δt
+            self.a = self._orientation_step(start_a, 0.5 * dt)
             self._move(start, 0.5 * dt, self.solution.velocity)
             self.solve(0.5 * dt, "euler")
+        self.a = self._orientation_step(start_a, dt)
         velocity = self.solution.velocity
         if adams:
             velocity = self.history.extrapolated(dt)
