@@ -102,12 +102,16 @@ def test_stability_helpers():
         return SchemeSweep(
             "exact",
             "euler",
+            "nem",
             [DtRun(d, good if o else bad, 0.0) for d, o in zip(dts, ok, strict=True)],
         )
 
     assert sweep([0.01, 0.02, 0.04], [True, True, False]).max_stable_dt() == 0.02
     assert sweep([0.04, 0.01, 0.02], [True, True, True]).max_stable_dt() == 0.04
     assert sweep([0.01, 0.02], [False, True]).max_stable_dt() is None
+    assert sweep([0.01], [True]).name == "exact_euler"  # NEM's figure keys as before FEM
+    fem = SchemeSweep("exact", "midpoint", "fem-p1p0-stab", [])
+    assert fem.name == "exact_midpoint_fem_p1p0_stab"
 
 
 def test_rheology_helpers():

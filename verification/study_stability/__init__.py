@@ -6,9 +6,10 @@ orientation tensor a over the whole run (physical: inside [0, 1]), and the volum
 V_end / V_0 − 1 of the α-shape domain (the fluid is incompressible: any drift is numerical).
 
 - Δt sweep on the paper drop to a fixed end time, for each orientation integrator (euler = the
-  seed's eq. 28, rk4, exact) with the Euler node update (the seed's eq. 27), and for the exact
-  integrator with the midpoint node update; h_axis at the end against the smallest Δt of the
-  same scheme shows the time-discretisation error.
+  seed's eq. 28, rk4, exact) with the Euler node update (the seed's eq. 27), for the exact
+  integrator with the midpoint and the Adams–Bashforth 2 node updates, and for FEM P1–P0-stab
+  with the midpoint rule; h_axis at the end against the smallest Δt of the same scheme shows
+  the time-discretisation error.
 - N_p sweep (coupling strength) on the paper drop.
 - Node clouds: the layered (co-circular) initial clouds of the drop and the flat film against
   the same clouds with interior nodes jittered.

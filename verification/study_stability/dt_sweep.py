@@ -1,4 +1,5 @@
-"""Δt sweep on the paper drop to a fixed end time, for each orientation integrator and node update.
+"""Δt sweep on the paper drop to a fixed end time, for each orientation integrator and node update
+(NEM), and for the FEM baseline with the midpoint rule.
 
 h_axis at the end against the smallest Δt of the same scheme measures the time-discretisation
 error; the largest Δt below which every run is stable is the scheme's stability limit.
@@ -19,12 +20,13 @@ from verification.study_stability.runs import (
 )
 
 T_END = 0.32  # s: a whole number of steps for every Δt below
-CONFIGS = (  # (orientation method, node update)
-    ("euler", "euler"),
-    ("rk4", "euler"),
-    ("exact", "euler"),
-    ("exact", "midpoint"),
-    ("exact", "ab2"),
+CONFIGS = (  # (orientation method, node update, solver)
+    ("euler", "euler", "nem"),
+    ("rk4", "euler", "nem"),
+    ("exact", "euler", "nem"),
+    ("exact", "midpoint", "nem"),
+    ("exact", "ab2", "nem"),
+    ("exact", "midpoint", "fem-p1p0-stab"),
 )
 
 
@@ -39,11 +41,14 @@ class DtRun:
 class SchemeSweep:
     orientation: str
     node_update: str
+    solver: str
     runs: list[DtRun]
 
     @property
     def name(self) -> str:
-        return f"{self.orientation}_{self.node_update}"
+        """Figure-key name: NEM's keep the names they had before FEM joined the sweep."""
+        suffix = "" if self.solver == "nem" else "_" + self.solver.replace("-", "_")
+        return f"{self.orientation}_{self.node_update}{suffix}"
 
     @property
     def dts(self) -> list[float]:
@@ -63,7 +68,7 @@ def sweep(drop, n_nodes: int, quick: bool) -> list[SchemeSweep]:
     """Run every scheme of CONFIGS at every Δt."""
     dts = [0.02, 0.08, 0.32] if quick else [0.005, 0.01, 0.02, 0.04, 0.08, 0.16, 0.32]
     out = []
-    for orient, pos in CONFIGS:
+    for orient, pos, solver in CONFIGS:
         summaries = []
         for dt in dts:
             scene = drop.with_overrides(
@@ -75,13 +80,14 @@ def sweep(drop, n_nodes: int, quick: bool) -> list[SchemeSweep]:
                     "time.position_update": pos,
                 }
             )
-            summaries.append(run_case(f"dt {orient}_{pos} Δt={dt:g}", scene)[0])
+            label = f"dt {solver} {orient}_{pos} Δt={dt:g}"
+            summaries.append(run_case(label, scene, solver)[0])
         ref = summaries[0].h_axis_end if summaries[0].stable else math.nan
         runs = [
             DtRun(dt, s, abs(s.h_axis_end / ref - 1.0) if s.finished else math.nan)
             for dt, s in zip(dts, summaries, strict=True)
         ]
-        out.append(SchemeSweep(orient, pos, runs))
+        out.append(SchemeSweep(orient, pos, solver, runs))
     return out
 
 
@@ -102,6 +108,7 @@ def report_sweep(report, sweeps: list[SchemeSweep], n_nodes: int) -> None:
             report.figure(f"{prefix}.h_axis_error", run.h_axis_error)
             rows.append(
                 [
+                    sw.solver,
                     sw.orientation,
                     sw.node_update,
                     run.dt,
@@ -118,7 +125,7 @@ def report_sweep(report, sweeps: list[SchemeSweep], n_nodes: int) -> None:
         h_order = loglog_slope(sw.dts[1:], [r.h_axis_error for r in sw.runs[1:]])
         report.figure(f"stability.dt_sweep.{sw.name}.volume_drift_order", drift_order)
         report.figure(f"stability.dt_sweep.{sw.name}.h_axis_error_order", h_order)
-        label = f"- **{sw.orientation} / {sw.node_update}**"
+        label = f"- **{sw.solver}, {sw.orientation} / {sw.node_update}**"
         if best is None:
             verdict = f"{label}: not stable even at Δt = {sw.dts[0]:g} s."
         elif best == sw.dts[-1]:
@@ -139,6 +146,7 @@ def report_sweep(report, sweeps: list[SchemeSweep], n_nodes: int) -> None:
         )
     report.table(
         [
+            "solver",
             "orientation",
             "node update",
             "Δt [s]",
