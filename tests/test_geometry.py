@@ -285,3 +285,22 @@ def test_is_qhulls_flat_sliver_of_a_split_hull_edge_never_kept_for_an_inside_nod
     domain = alpha_shape(nodes, 1.5, spacing=np.full((len(nodes), 2), 0.2), inside=inside)
     assert not flat(nodes, domain.triangles).any()
     assert len(domain.orphans) == 0
+
+
+def test_does_the_inside_cap_drop_an_inside_nodes_triangle_to_a_far_surface_node_only():
+    # a 7 × 4 grid of spacing 1 with a 3 × 2 hole inside, and one surface node 5 above its top
+    # row; every grid node counts as inside (off the last free surface), the far node not
+    grid = np.array([(r, z) for z in range(4) for r in range(7)], dtype=float)
+    hole = (grid[:, 0] >= 2) & (grid[:, 0] <= 4) & (grid[:, 1] >= 1) & (grid[:, 1] <= 2)
+    nodes = np.vstack([grid[~hole], [[3.0, 8.0]]])
+    far = len(nodes) - 1
+    inside = np.ones(len(nodes), dtype=bool)
+    inside[far] = False
+    spacing = np.ones((len(nodes), 2))
+    plain = alpha_shape(nodes, 1.5, spacing=spacing, inside=inside)
+    capped = alpha_shape(nodes, 1.5, spacing=spacing, inside=inside, inside_cap=True)
+    # the inside rule keeps the triangles from the top row up to the far node (circumradius
+    # 2.6 against 1.5), the cap drops them; the hole, all inside nodes, stays filled in both
+    assert far in plain.triangles and far in capped.orphans
+    assert capped.area == pytest.approx(6.0 * 3.0)
+    assert plain.area > capped.area + 1.0

@@ -76,6 +76,7 @@ MALFORMED = [
     (variant(nem={"alpha": [1.0, 2.0]}), "nem.alpha"),
     (variant(nem={"gauss_order": 0}), "nem.gauss_order"),
     (variant(nem={"pressure": "edge"}), "nem.pressure"),
+    (variant(nem={"inside_cap": True}), "nem.inside_cap"),  # needs spacing = "local"
     (variant(fem={"mesh": "hex"}), "fem.mesh"),
     (variant(fem={"penalty": -0.1}), "fem.penalty"),
     (variant(time__steps=0), "time.steps"),

@@ -95,6 +95,7 @@ def alpha_shape(
     h: float | None = None,
     spacing=None,
     inside=None,
+    inside_cap: bool = False,
 ) -> AlphaShape:
     """α-shape of a node cloud: Delaunay triangles with circumradius <= α·h.
 
@@ -123,6 +124,12 @@ def alpha_shape(
         Nodes known to lie inside the fluid (a Lagrangian cloud's nodes off its free surface):
         every triangle with one of them as a vertex is kept, and only the triangles between
         surface nodes are judged by their circumradius, so no hole opens inside the fluid.
+    inside_cap : bool, optional
+        With ``inside``: a triangle that fails α and has a vertex on the surface is kept by the
+        inside rule only if its circumradius is at most α·max(s̄_r, s̄_z) (α·h without a local
+        spacing), the isotropic criterion at the coarser spacing. Without it such a triangle
+        can join an inside node to a surface node far away: at the rim of a spinning film the
+        crest then caps the concave flank behind it with air.
 
     Returns
     -------
@@ -159,6 +166,7 @@ def alpha_shape(
         local = x[all_tri] / mean[:, None, :]  # its vertices in units of that spacing
         _, radius2 = circumcircles(local.reshape(-1, 2), np.arange(3 * len(all_tri)).reshape(-1, 3))
         unit = 1.0
+        coarse = alpha * mean.max(axis=1)  # the isotropic criterion at the coarser spacing
     else:
         if h is None:
             h = nodal_spacing(x)
@@ -166,15 +174,18 @@ def alpha_shape(
             raise InputError(f"spacing h must be a finite number > 0, got {h!r}")
         _, radius2 = circumcircles(x, all_tri)
         unit = h
+        coarse = None
     keep = radius2 <= (alpha * unit) ** 2
     if inside is not None:
         inner = np.asarray(inside, dtype=bool)
         if inner.shape != (len(x),):
             raise InputError(f"inside must have shape ({len(x)},), got {inner.shape}")
         # never a flat triangle (qhull's slivers of collinear nodes: an area of round-off)
-        keep |= inner[all_tri].any(axis=1) & ~flat(x, all_tri)
+        by_inside = inner[all_tri].any(axis=1) & ~flat(x, all_tri)
+        if inside_cap:
+            by_inside &= inner[all_tri].all(axis=1) | _isotropic_coarse(x, all_tri, keep, coarse)
+        keep |= by_inside
     if spacing is not None:
-        coarse = alpha * mean.max(axis=1)
         _keep_one_triangle_per_node(keep, x, all_tri, radius2, coarse)
         _join_parts(keep, x, all_tri, all_nb, coarse)
     if not keep.any():
@@ -219,6 +230,14 @@ def alpha_shape(
         delaunay=tri,
         kept_index=_frozen(kept_index),
     )
+
+
+def _isotropic_coarse(x, all_tri, keep, coarse) -> np.ndarray:
+    """Triangles whose circumradius is at most ``coarse`` (per triangle); without a local
+    spacing (``coarse`` None) the α criterion ``keep`` is that already."""
+    if coarse is None:
+        return keep.copy()
+    return circumcircles(x, all_tri)[1] <= coarse**2
 
 
 def _keep_one_triangle_per_node(

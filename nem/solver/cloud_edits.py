@@ -59,7 +59,8 @@ class CloudEdits:
         memo = self._shape_memo
         if memo is not None and all(map(_same, memo[:3], (nodes, target, inside))):
             return memo[3]
-        domain = alpha_shape(nodes, self.scene.nem.alpha, spacing=target, inside=inside)
+        o = self.scene.nem
+        domain = alpha_shape(nodes, o.alpha, spacing=target, inside=inside, inside_cap=o.inside_cap)
         self._shape_memo = (
             *(None if a is None else a.copy() for a in (nodes, target, inside)),
             domain,
