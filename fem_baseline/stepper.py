@@ -85,8 +85,10 @@ class FemStepper:
         self.on_plate = plate_and_axis(mesh.p.T, edge_spacing(mesh.p.T, mesh.t.T))[0]
         # velocity DOFs carried between steps (inertia only; set by the first solve)
         self.history: VelocityHistory | None = None
-        # vertex velocities of the last steps (position_update = "ab2" only)
+        # vertex velocities of the last steps (position_update = "ab2" only), and their
+        # gradients L (n, 9) where a is evolved
         self.vertex_history: VelocityHistory | None = None
+        self.gradient_history: VelocityHistory | None = None
         self.step_count = 0
         s = scene.suspension
         self.evolve_a = s.Np > 0 or scene.output.orientation
@@ -120,6 +122,8 @@ class FemStepper:
             self.solution = self._solve(self.mesh, self.a)
         if self.scene.time.position_update == "ab2":
             self.vertex_history = VelocityHistory(self.solution.velocity_at_vertices())
+            if self.evolve_a:
+                self.gradient_history = VelocityHistory(self._flat_gradient(self.solution))
 
     def propose_dt(self) -> TimeStep:
         """The largest Δt the criteria of ``nem.solver.timestep`` allow on the vertices."""
@@ -139,7 +143,16 @@ class FemStepper:
         A failed step (inverted element, non-finite solution) restores the state and raises
         ``StepRejected`` with a smaller Δt.
         """
-        names = ("mesh", "a", "solution", "step_count", "on_plate", "history", "vertex_history")
+        names = (
+            "mesh",
+            "a",
+            "solution",
+            "step_count",
+            "on_plate",
+            "history",
+            "vertex_history",
+            "gradient_history",
+        )
         saved = {name: getattr(self, name) for name in names}
         try:
             self._step(dt)
@@ -158,21 +171,33 @@ class FemStepper:
             # the gradient of that solve: both halves second order in Δt
             v = sol.velocity_at_vertices()
             half, w = self._moved(self.mesh, v, 0.5 * dt)
-            a = self._transport(half, w, v, sol, 0.5 * dt) if self.evolve_a else self.a
+            if self.evolve_a:
+                a = self._transport(half, w, v, self._vertex_gradient(sol), 0.5 * dt)
+            else:
+                a = self.a
             sol = self._solve(half, a, self._inertia(w, 0.5 * dt, "euler"))
         v = sol.velocity_at_vertices()
         if adams:
+            # the vertices and a take their rates at t_n + Δt/2, extrapolated from the last two
+            # solves (second order with one solve a step)
             v = past.extrapolated(dt)
             v[self.on_plate] = 0.0  # a vertex that landed last step has v^{n−1} ≠ 0
         new, w = self._moved(self.mesh, v, dt)
         if self.evolve_a:
-            self.a = self._transport(new, w, v, sol, dt)
+            if adams:
+                L = self.gradient_history.extrapolated(dt).reshape(-1, 3, 3)
+            else:
+                L = self._vertex_gradient(sol)
+            self.a = self._transport(new, w, v, L, dt)
         self.mesh = new
         self.solution = self._solve(new, self.a, self._inertia(w, dt))
         if self.history is not None:
             self.history = self.history.advanced(self.solution.u, dt)
         if past is not None:
             self.vertex_history = past.advanced(self.solution.velocity_at_vertices(), dt)
+        if self.gradient_history is not None:
+            flat = self._flat_gradient(self.solution)
+            self.gradient_history = self.gradient_history.advanced(flat, dt)
 
     def snapshot(self) -> Snapshot:
         """Vertices, triangles, fields and the step record (DESIGN §3 output, plus quality)."""
@@ -313,14 +338,16 @@ class FemStepper:
         r = sol.velocity_basis.mesh.p[0]
         return kinematics.velocity_gradient(r, v[:, 0], *g.T)
 
-    def _transport(
-        self, new: MeshTri, w: NDArray, v: NDArray, sol: StokesSolution, dt: float
-    ) -> NDArray:
+    @classmethod
+    def _flat_gradient(cls, sol: StokesSolution) -> NDArray:
+        """``_vertex_gradient`` as (n, 9), the shape the gradient history carries."""
+        return cls._vertex_gradient(sol).reshape(-1, 9)
+
+    def _transport(self, new: MeshTri, w: NDArray, v: NDArray, L: NDArray, dt: float) -> NDArray:
         """Orientation at the new vertices: semi-Lagrangian transport with the vertex velocity
-        ``v`` of the move, then ``orientation.step`` with the gradient of ``sol`` (at the
-        vertices, carried with the mesh's numbering)."""
+        ``v`` of the move, then ``orientation.step`` with the velocity gradient ``L`` (n, 3, 3)
+        at the current mesh's vertices, carried with the mesh's numbering."""
         old = self.mesh
-        L = self._vertex_gradient(sol)
         departure = old.p.T - dt * (v - w)  # x_new − Δt v = x_old − Δt (v − v_mesh)
         a_dep = ale.interpolate_p1(old, self.a, departure)
         L_dep = ale.interpolate_p1(old, L, departure)

@@ -3,9 +3,9 @@
 ``nem.solver.cloud`` plans them (pure functions of arrays); :class:`CloudEdits` carries them out
 on the per-node arrays of ``nem.solver.stepper.NemStepper``, which inherits it. It reads the
 stepper's ``scene``, ``nodes``, ``target``, ``a``, ``layers``, ``inside``, the boundary masks
-``on_plate``, ``on_axis``, ``on_lateral`` and the carried velocities ``history``, and updates
-them and ``cloud_record``; its ``_alpha_shape`` (the fluid domain of a cloud, or BlowUp) is also
-the stepper's.
+``on_plate``, ``on_axis``, ``on_lateral`` and what the nodes carry of the last solves
+(``HISTORIES``), and updates them and ``cloud_record``; its ``_alpha_shape`` (the fluid
+domain of a cloud, or BlowUp) is also the stepper's.
 """
 
 from __future__ import annotations
@@ -21,8 +21,10 @@ from nem.solver import cloud
 from nem.solver.contact import CROWD_SPACINGS, contact_line_landings
 from nem.solver.volume import polygon_volume
 
-# Per-node arrays that insertion extends and removal thins (and the carried velocities).
+# Per-node arrays that insertion extends and removal thins (and the HISTORIES).
 NODE_ARRAYS = ("nodes", "inside", "a", "layers", "target", "on_plate", "on_axis", "on_lateral")
+# What the nodes carry of the last solves (inertia.VelocityHistory): velocities, gradients (ab2).
+HISTORIES = ("history", "gradient_history")
 # A removal that changes the fluid volume by more than this fraction is undone: removing an
 # interior, plate or axis node changes nothing unless the α-shape drops a triangle.
 REMOVAL_VOLUME_RTOL = 1e-4
@@ -92,8 +94,8 @@ class CloudEdits:
         α and the film tears (PFEM practice, DESIGN §3). A new node takes a, the layer count and
         the target spacing by Sibson interpolation at the material point it is, on the domain
         the step started from (a convex combination: a stays symmetric, of unit trace and
-        positive semi-definite), its carried velocities (inertia) the same way, and the boundary
-        flags its two ends share.
+        positive semi-definite), what it carries of the last solves (HISTORIES) the same way,
+        and the boundary flags its two ends share.
         """
         o = self.scene.nem
         crowd = o.remove_length if o.remove_length > 0.0 else cloud.MIN_INSERT_SPACING
@@ -118,8 +120,9 @@ class CloudEdits:
         self.a = np.concatenate([self.a, (weights @ self.a.reshape(n, 9)).reshape(-1, 3, 3)])
         self.layers = np.concatenate([self.layers, weights @ self.layers])
         self.target = np.concatenate([self.target, weights @ self.target])
-        if self.history is not None:
-            self.history = self.history.appended(weights)
+        for name in HISTORIES:
+            if getattr(self, name) is not None:
+                setattr(self, name, getattr(self, name).appended(weights))
         for flag in ("on_plate", "on_axis", "on_lateral", "inside"):
             mask = getattr(self, flag)
             if mask is not None:
@@ -142,12 +145,13 @@ class CloudEdits:
         self._keep_nodes(keep)
 
     def _keep_nodes(self, keep: NDArray) -> None:
-        """Thin every per-node array (and the carried velocities) to the nodes in ``keep``."""
+        """Thin every per-node array (and the HISTORIES) to the nodes in ``keep``."""
         for name in NODE_ARRAYS:
             if getattr(self, name) is not None:
                 setattr(self, name, getattr(self, name)[keep])
-        if self.history is not None:
-            self.history = self.history.kept(keep)
+        for name in HISTORIES:
+            if getattr(self, name) is not None:
+                setattr(self, name, getattr(self, name).kept(keep))
 
     def _advance_contact_line(self, start_domain: AlphaShape) -> NDArray:
         """Land the rolling nodes at the contact lines (``contact.contact_line_landings``).

@@ -39,17 +39,18 @@ MASSES: tuple[str, ...] = ("consistent", "lumped")
 
 @dataclass(frozen=True)
 class VelocityHistory:
-    """Velocities carried by the nodes: v^n (n, 2), v^{n−1} (or None) and the last step Δt_{n−1}.
+    """Values carried by the nodes through the last two solves: the velocities v^n (n, 2) and
+    v^{n−1} (or None), and the last step Δt_{n−1}; or the velocity gradients L (n, 9).
 
-    Inertia's ρ Dv/Dt reads them, and so does the Adams–Bashforth node update
-    (``time.position_update = "ab2"``, :meth:`extrapolated`)."""
+    Inertia's ρ Dv/Dt reads the velocities, and so do the Adams–Bashforth node update and, with
+    the gradients, its orientation step (``time.position_update = "ab2"``, :meth:`extrapolated`)."""
 
     current: NDArray
     previous: NDArray | None = None
     dt_previous: float | None = None
 
     def advanced(self, velocity: NDArray, dt: float) -> VelocityHistory:
-        """The history after a step of ``dt`` that ended with ``velocity`` (n, 2)."""
+        """The history after a step of ``dt`` that ended with ``velocity`` (n, 2) (or L (n, 9))."""
         return VelocityHistory(np.array(velocity, dtype=float), self.current, float(dt))
 
     def extrapolated(self, dt: float) -> NDArray:

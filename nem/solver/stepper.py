@@ -78,6 +78,7 @@ STATE = (
     "timings",
     "cloud_record",
     "history",
+    "gradient_history",
 )
 
 
@@ -119,6 +120,8 @@ class NemStepper(CloudEdits):
         self.a = np.broadcast_to(np.eye(3) / 3.0, (n, 3, 3)).copy()
         # the nodes' velocities of the last steps (inertia only; set by the first solve)
         self.history: inertia.VelocityHistory | None = None
+        # the nodes' velocity gradients L (n, 9) of the last steps (ab2 with orientation only)
+        self.gradient_history: inertia.VelocityHistory | None = None
         self.timings: dict[str, float] = {}
         self.linear = LinearSolver(scene.solver.linear)  # warm start and AMG reuse across steps
         self.cloud_record = cloud_record()
@@ -156,6 +159,8 @@ class NemStepper(CloudEdits):
             self.solution = self._solve_stokes(dt, scheme)
         if self.history is None and self.scene.time.position_update == "ab2":
             self.history = inertia.VelocityHistory(self.solution.velocity)
+        if self.gradient_history is None and self._adams_orientation:
+            self.gradient_history = inertia.VelocityHistory(self._flat_gradient())
         # the target spacing of the next step, from the thickness of this film
         self.target = self.spacing_rule.target(
             self.domain, self.layers, float(self.target[:, 0].max())
@@ -243,15 +248,23 @@ class NemStepper(CloudEdits):
         self._gradient = (self.solution, L)
         return L
 
-    def _orientation_step(self, a: NDArray, dt: float) -> NDArray:
-        """a after ``dt`` with the L of the current solve held (``nem.physics.orientation.step``);
-        ``a`` itself when the scene carries no orientation."""
+    @property
+    def _adams_orientation(self) -> bool:
+        """Adams–Bashforth 2 steps a with an extrapolated L: the nodes carry their gradients."""
+        return self.scene.time.position_update == "ab2" and self.evolve_orientation
+
+    def _flat_gradient(self) -> NDArray:
+        return self.velocity_gradient().reshape(len(self.nodes), 9)
+
+    def _orientation_step(self, a: NDArray, dt: float, L: NDArray | None = None) -> NDArray:
+        """a after ``dt`` with ``L`` (default: the current solve's) held
+        (``nem.physics.orientation.step``); ``a`` itself when the scene carries no orientation."""
         if not self.evolve_orientation:
             return a
         s = self.scene.suspension
         return orientation.step(
             a,
-            self.velocity_gradient(),
+            self.velocity_gradient() if L is None else L,
             dt,
             k=s.k,
             Dr=s.Dr,
@@ -274,7 +287,12 @@ class NemStepper(CloudEdits):
             self.a = self._orientation_step(start_a, 0.5 * dt)
             self._move(start, 0.5 * dt, self.solution.velocity)
             self.solve(0.5 * dt, "euler")
-        self.a = self._orientation_step(start_a, dt)
+        # AB2: a and the nodes take their rates at t_n + Δt/2, extrapolated from the last two
+        # solves (second order with one solve a step)
+        L = None
+        if adams and self.gradient_history is not None:
+            L = self.gradient_history.extrapolated(dt).reshape(-1, 3, 3)
+        self.a = self._orientation_step(start_a, dt, L)
         velocity = self.solution.velocity
         if adams:
             velocity = self.history.extrapolated(dt)
@@ -295,6 +313,8 @@ class NemStepper(CloudEdits):
         self._check_speed_jump(fastest)
         if self.history is not None:
             self.history = self.history.advanced(self.solution.velocity, dt)
+        if self.gradient_history is not None:
+            self.gradient_history = self.gradient_history.advanced(self._flat_gradient(), dt)
         r = self.cloud_record
         self.cloud_record = {
             **r,
