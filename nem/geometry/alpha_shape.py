@@ -183,7 +183,13 @@ def alpha_shape(
         # never a flat triangle (qhull's slivers of collinear nodes: an area of round-off)
         by_inside = inner[all_tri].any(axis=1) & ~flat(x, all_tri)
         if inside_cap:
-            by_inside &= inner[all_tri].all(axis=1) | _isotropic_coarse(x, all_tri, keep, coarse)
+            # one that fails α and reaches the surface: kept only within α at the coarser
+            # spacing (without a local spacing α is that criterion, and it failed)
+            reach = np.flatnonzero(by_inside & ~keep & ~inner[all_tri].all(axis=1))
+            if coarse is None:
+                by_inside[reach] = False
+            else:
+                by_inside[reach] = _coarse_enough(x, all_tri, reach, coarse)
         keep |= by_inside
     if spacing is not None:
         _keep_one_triangle_per_node(keep, x, all_tri, radius2, coarse)
@@ -230,14 +236,6 @@ def alpha_shape(
         delaunay=tri,
         kept_index=_frozen(kept_index),
     )
-
-
-def _isotropic_coarse(x, all_tri, keep, coarse) -> np.ndarray:
-    """Triangles whose circumradius is at most ``coarse`` (per triangle); without a local
-    spacing (``coarse`` None) the α criterion ``keep`` is that already."""
-    if coarse is None:
-        return keep.copy()
-    return circumcircles(x, all_tri)[1] <= coarse**2
 
 
 def _keep_one_triangle_per_node(
