@@ -54,7 +54,7 @@ Sections and fields (``*`` = required; defaults otherwise)
     on it); ``adaptive`` bool (default false; needs ``end``): each step the largest the
     criteria of ``nem.solver.timestep`` allow, within ``shear_per_step`` (max |∇v| Δt, in
     (0, 10], default 0.5), ``spacings_per_step`` (node displacement in local spacings, in
-    (0, 5], default 1) and ``orientation_per_step`` (max ‖Δa‖, in (0, 1], default 0.05);
+    (0, 5], default 1) and ``orientation_per_step`` (max ‖Δa‖, in (0, 1], default 0.1);
     ``dt_min`` [s] > 0, < dt, only with ``adaptive``: below it the run stops (default 1e-6 dt);
     ``orientation_method`` ``"euler"`` (the seed's) | ``"rk4"`` | ``"exact"``, one of
     ``nem.physics.orientation.allowed_methods(closure)`` (default

@@ -31,6 +31,7 @@ ADAPTIVE = {
     "time.dt": 1.0,
     "time.adaptive": True,
     "time.position_update": "midpoint",
+    "time.orientation_per_step": 0.4,
     "nem.spacing": "local",
     "nem.remove_length": 0.5,
 }
