@@ -5,6 +5,7 @@ schedule (bounds, growth, landing on output times and the end, retries, the smal
 checked exactly; the criteria are checked against the exact Emslie–Bonner–Peck film.
 """
 
+import importlib
 import math
 
 import numpy as np
@@ -252,6 +253,35 @@ def test_does_a_rejected_nem_step_restore_the_state(monkeypatch):
     monkeypatch.undo()
     stepper.advance(scene.time.dt)  # and the restored state steps on as if nothing happened
     assert not np.array_equal(stepper.nodes, nodes)
+
+
+def test_is_a_step_whose_carried_boundary_crosses_itself_refused_and_undone(monkeypatch):
+    from nem.solver import stepper as stepper_module
+
+    scene = load_scene("scenes/paper_drop_60s.toml").with_overrides(
+        {"geometry.nodes": 200, "suspension.Np": 0.0, "nem.carried_region": True}
+    )
+    stepper = NemStepper(scene)
+    stepper.solve()
+    stepper.advance(0.05)  # a first step, so the inside nodes are known
+    nodes, volume = stepper.nodes.copy(), stepper.domain.volume
+    monkeypatch.setattr(stepper_module, "crosses_itself", lambda segments: True)
+    with pytest.raises(StepRejected, match="carried boundary crosses itself") as caught:
+        stepper.advance(0.05)
+    assert caught.value.retry_dt == pytest.approx(0.025)
+    np.testing.assert_array_equal(stepper.nodes, nodes)
+    assert stepper.region is None
+    monkeypatch.undo()
+    stepper.advance(0.05)  # the restored state steps on
+    assert stepper.domain.volume == pytest.approx(volume, rel=1e-3)
+    # the region decides the surface triangles: with none inside it only the tie-backs keep
+    # the surface nodes, and the film loses its surface layer
+    alpha_shape_module = importlib.import_module("nem.geometry.alpha_shape")  # not the function
+    monkeypatch.setattr(
+        alpha_shape_module, "inside_polygon", lambda points, segments: np.zeros(len(points), bool)
+    )
+    stepper.advance(0.05)
+    assert stepper.domain.volume < 0.9 * volume
 
 
 @pytest.mark.parametrize("solver", ["nem", "fem-p2p1"])

@@ -304,3 +304,46 @@ def test_does_the_inside_cap_drop_an_inside_nodes_triangle_to_a_far_surface_node
     assert far in plain.triangles and far in capped.orphans
     assert capped.area == pytest.approx(6.0 * 3.0)
     assert plain.area > capped.area + 1.0
+
+
+def _loop(points) -> np.ndarray:
+    """The closed polygon through ``points`` as segments (b, 2, 2)."""
+    p = np.asarray(points, dtype=float)
+    return np.stack([p, np.roll(p, -1, axis=0)], axis=1)
+
+
+def test_does_the_even_odd_rule_place_points_in_a_square_with_a_hole():
+    from nem.geometry.polygon import inside_polygon
+
+    outer = _loop([(0, 0), (4, 0), (4, 4), (0, 4)])
+    hole = _loop([(1, 1), (1, 3), (3, 3), (3, 1)])  # clockwise: air inside the fluid
+    points = np.array([(0.5, 0.5), (2.0, 2.0), (3.5, 2.0), (5.0, 2.0), (2.0, -0.1)])
+    inside = inside_polygon(points, np.concatenate([outer, hole]))
+    assert inside.tolist() == [True, False, True, False, False]
+
+
+def test_does_a_bow_tie_cross_itself_and_a_square_or_a_pinched_loop_not():
+    from nem.geometry.polygon import crosses_itself
+
+    assert crosses_itself(_loop([(0, 0), (1, 1), (1, 0), (0, 1)]))
+    assert not crosses_itself(_loop([(0, 0), (1, 0), (1, 1), (0, 1)]))
+    # two loops touching at a shared node (a hole pinched to the surface) do not cross
+    pinched = np.concatenate(
+        [_loop([(0, 0), (2, 0), (2, 2), (1, 2), (0, 2)]), _loop([(1, 2), (1.2, 1), (0.8, 1)])]
+    )
+    assert not crosses_itself(pinched)
+
+
+def test_does_a_carried_region_decide_the_surface_triangles_in_place_of_alpha():
+    # a 5 × 3 grid of spacing 1; its middle row's inner nodes are off the surface, so every
+    # triangle has a surface vertex. α = 0.3 keeps none of them (circumradius 0.71), the
+    # region [0, 2] × [0, 2] keeps exactly the four cells inside it
+    nodes = np.array([(r, z) for z in range(3) for r in range(5)], dtype=float)
+    inside = (nodes[:, 1] == 1) & (nodes[:, 0] > 0) & (nodes[:, 0] < 4)
+    spacing = np.ones((len(nodes), 2))
+    region = _loop([(0, 0), (2, 0), (2, 2), (0, 2)])
+    domain = alpha_shape(nodes, 0.3, spacing=spacing, inside=inside, region=region)
+    assert domain.area == pytest.approx(4.0)
+    assert sorted(domain.orphans.tolist()) == [3, 4, 8, 9, 13, 14]  # r = 3 and 4
+    with pytest.raises(InputError, match="inside"):
+        alpha_shape(nodes, 0.3, spacing=spacing, region=region)

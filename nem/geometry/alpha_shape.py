@@ -29,6 +29,7 @@ from nem.geometry.delaunay import (
     triangulate,
     validate_nodes,
 )
+from nem.geometry.polygon import inside_polygon
 
 #: Boundary edge kinds (``AlphaShape.edge_kind``).
 PLATE, AXIS, FREE = 1, 2, 3
@@ -96,6 +97,7 @@ def alpha_shape(
     spacing=None,
     inside=None,
     inside_cap: bool = False,
+    region=None,
 ) -> AlphaShape:
     """α-shape of a node cloud: Delaunay triangles with circumradius <= α·h.
 
@@ -130,6 +132,11 @@ def alpha_shape(
         spacing), the isotropic criterion at the coarser spacing. Without it such a triangle
         can join an inside node to a surface node far away: at the rim of a spinning film the
         crest then caps the concave flank behind it with air.
+    region : array_like, shape (b, 2, 2), optional
+        With ``inside``: closed polygon(s) as segments, the fluid's boundary carried from the
+        last domain (:mod:`nem.geometry.polygon`). A triangle with a vertex on the surface (not
+        all ``inside``) is kept iff its centroid lies inside (even–odd) and it is not flat, in
+        place of α and the inside rule; the tie-backs below still apply.
 
     Returns
     -------
@@ -151,6 +158,8 @@ def alpha_shape(
     519-546. doi:10.1002/1097-0207(20001010)49:4<519::AID-NME958>3.0.CO;2-0
     """
     x = validate_nodes(nodes)
+    if region is not None and inside is None:
+        raise InputError("a carried region needs the inside nodes (inside=...)")
     if not (np.isfinite(alpha) and alpha > 0):
         raise InputError(f"alpha must be a finite number > 0, got {alpha!r}")
     if tri is None:
@@ -191,6 +200,11 @@ def alpha_shape(
             else:
                 by_inside[reach] = _coarse_enough(x, all_tri, reach, coarse)
         keep |= by_inside
+        if region is not None:
+            surface = np.flatnonzero(~inner[all_tri].all(axis=1))
+            centroid = x[all_tri[surface]].mean(axis=1)
+            segments = np.asarray(region, dtype=float)
+            keep[surface] = inside_polygon(centroid, segments) & ~flat(x, all_tri[surface])
     if spacing is not None:
         _keep_one_triangle_per_node(keep, x, all_tri, radius2, coarse)
         _join_parts(keep, x, all_tri, all_nb, coarse)

@@ -43,7 +43,11 @@ Sections and fields (``*`` = required; defaults otherwise)
     or each node's local target spacing (s_r, s_z) that follows a thinning film; ``inside_cap``
     bool (default false; needs ``spacing = "local"``): a triangle at a node inside the last
     domain that fails α and reaches the surface is kept only within α times the coarser
-    spacing (``nem.geometry.alpha_shape(inside_cap=...)``).
+    spacing (``nem.geometry.alpha_shape(inside_cap=...)``); ``carried_region`` bool (default
+    false; needs ``spacing = "local"``, not with ``inside_cap``): a triangle with a vertex on
+    the last domain's free surface is kept iff its centroid lies inside that domain's
+    boundary carried by the moved nodes, and a step whose carried boundary crosses itself is
+    retried smaller (``nem.geometry.alpha_shape(region=...)``).
 ``[fem]``
     ``mesh`` ``"structured"`` | ``"criss-cross"`` (default ``"structured"``); ``smoothing``
     ``"laplacian"`` | ``"harmonic"`` (default ``"laplacian"``); ``penalty`` >= 0, dimensionless

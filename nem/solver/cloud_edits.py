@@ -59,13 +59,21 @@ class CloudEdits:
         (the check after an insertion, the removal's "before", the solve), and each is a
         Delaunay triangulation."""
         memo = self._shape_memo
-        if memo is not None and all(map(_same, memo[:3], (nodes, target, inside))):
+        if (
+            memo is not None
+            and all(map(_same, memo[:3], (nodes, target, inside)))
+            and memo[4] is self.region
+        ):
             return memo[3]
         o = self.scene.nem
-        domain = alpha_shape(nodes, o.alpha, spacing=target, inside=inside, inside_cap=o.inside_cap)
+        region = self.region if inside is not None else None
+        domain = alpha_shape(
+            nodes, o.alpha, spacing=target, inside=inside, inside_cap=o.inside_cap, region=region
+        )
         self._shape_memo = (
             *(None if a is None else a.copy() for a in (nodes, target, inside)),
             domain,
+            self.region,
         )
         return domain
 

@@ -29,6 +29,7 @@ from nem.errors import BlowUp, InputError, StepRejected
 from nem.geometry.alpha_shape import ON_FREE
 from nem.geometry.boundary import nearest_distances, on_line, plate_and_axis
 from nem.geometry.delaunay import nodal_spacing
+from nem.geometry.polygon import crosses_itself
 from nem.io import Snapshot, header_for
 from nem.layout import initial_nodes, validate_meridian_nodes
 from nem.linalg import LINEAR_RECORD, NO_SOLVE_RECORD, LinearSolver
@@ -79,6 +80,7 @@ STATE = (
     "cloud_record",
     "history",
     "gradient_history",
+    "region",
 )
 
 
@@ -117,6 +119,8 @@ class NemStepper(CloudEdits):
         self.inside: NDArray | None = None
         # the last α-shape and the (nodes, target, inside) it was built from (CloudEdits._shape)
         self._shape_memo: tuple | None = None
+        # the last domain's boundary carried by the nodes (b, 2, 2), within a step only
+        self.region: NDArray | None = None
         self.a = np.broadcast_to(np.eye(3) / 3.0, (n, 3, 3)).copy()
         # the nodes' velocities of the last steps (inertia only; set by the first solve)
         self.history: inertia.VelocityHistory | None = None
@@ -286,6 +290,7 @@ class NemStepper(CloudEdits):
             # step takes the gradient of that solve: both halves second order in Δt
             self.a = self._orientation_step(start_a, 0.5 * dt)
             self._move(start, 0.5 * dt, self.solution.velocity)
+            self._carry_region(start_domain, dt, start + 0.5 * dt * self.solution.velocity)
             self.solve(0.5 * dt, "euler")
         # AB2: a and the nodes take their rates at t_n + Δt/2, extrapolated from the last two
         # solves (second order with one solve a step)
@@ -305,11 +310,13 @@ class NemStepper(CloudEdits):
         if self.scene.time.volume_correction:
             self._restore_volume(start, start_domain, moved)
         retired = self._advance_contact_line(start_domain)
+        self._carry_region(start_domain, dt, start + dt * velocity)
         if self.scene.nem.split_length > 0.0:
             self._split_long_edges(start, start_domain)
         if self.scene.nem.remove_length > 0.0 or len(waiting) or len(retired):
             self._remove_crowded(start_domain, waiting, retired)
         self.solve(dt)
+        self.region = None
         self._check_speed_jump(fastest)
         if self.history is not None:
             self.history = self.history.advanced(self.solution.velocity, dt)
@@ -325,6 +332,27 @@ class NemStepper(CloudEdits):
             - r["volume_contact"]
             - r["volume_removed"],
         }
+
+    def _carry_region(self, start_domain, dt: float, moved: NDArray) -> None:
+        """With ``nem.carried_region``: the last domain's boundary at the nodes' positions is the
+        fluid region the next α-shapes of this step keep (``alpha_shape(region=...)``).
+
+        A step whose boundary crosses itself under the move ``moved`` = start + Δt v is refused
+        (StepRejected): the even–odd rule would count a loop the move turned over as fluid. The
+        snaps that follow the move at any Δt (a node put on the plate or on the axis, a
+        contact-line landing, the volume correction) are not judged: a step that only they
+        make cross would be refused down to dt_min (seen on the 977-node drop at t = 48 s).
+        """
+        if not self.scene.nem.carried_region:
+            return
+        edges = start_domain.boundary_edges
+        if crosses_itself(moved[edges]):
+            raise StepRejected(
+                f"the carried boundary crosses itself in a step of {dt:g} s: "
+                "the step is too long for the rim",
+                RETRY_FACTOR * dt,
+            )
+        self.region = self.nodes[edges]
 
     def _initial_state(self) -> StokesSolution:
         """Step 0 of an inertial run: the scene's uniform velocity, zero on the plate nodes.
