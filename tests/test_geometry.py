@@ -347,3 +347,17 @@ def test_does_a_carried_region_decide_the_surface_triangles_in_place_of_alpha():
     assert sorted(domain.orphans.tolist()) == [3, 4, 8, 9, 13, 14]  # r = 3 and 4
     with pytest.raises(InputError, match="inside"):
         alpha_shape(nodes, 0.3, spacing=spacing, region=region)
+
+
+def test_is_a_crossing_shallower_than_the_depth_a_touch_and_a_deeper_one_a_crossing():
+    # a segment that reaches d below the 4-long edge it meets: d = 4e-6 (1e-6 of the edge) is
+    # a touch moved by round-off, d = 0.4 a crossing
+    from nem.geometry.polygon import CROSSING_DEPTH, crosses_itself
+
+    def across(d):
+        return np.array([[(0.0, 0.0), (4.0, 0.0)], [(2.0, -d), (2.0, 1.0)]])
+
+    assert not crosses_itself(across(4e-6))
+    assert crosses_itself(across(0.4))
+    assert crosses_itself(across(4e-6), depth=0.0)
+    assert 4e-6 / 4.0 < CROSSING_DEPTH < 0.4 / 4.0

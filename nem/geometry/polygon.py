@@ -11,6 +11,12 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+#: A crossing counts when each end lies farther than this fraction of the other segment's
+#: length from that segment's line: a node the last domain had on an edge (touching, not
+#: crossing) crosses it under any move, however short, and without a depth every retry of
+#: the step would be refused (a 300-node 60 s drop stopped so at t = 59.8 s).
+CROSSING_DEPTH = 1e-3
+
 
 def inside_polygon(points: NDArray, segments: NDArray) -> NDArray:
     """Even–odd rule: which ``points`` (k, 2) lie inside the closed polygon(s) ``segments``
@@ -24,17 +30,17 @@ def inside_polygon(points: NDArray, segments: NDArray) -> NDArray:
     return np.count_nonzero(straddles & (r < crossing), axis=1) % 2 == 1
 
 
-def _orientation(a: NDArray, b: NDArray, c: NDArray) -> NDArray:
-    """Sign of the turn a → b → c (+1 counter-clockwise, −1 clockwise, 0 collinear)."""
-    return np.sign(
-        (b[..., 0] - a[..., 0]) * (c[..., 1] - a[..., 1])
-        - (b[..., 1] - a[..., 1]) * (c[..., 0] - a[..., 0])
-    )
+def _side(a: NDArray, b: NDArray, c: NDArray) -> NDArray:
+    """Signed distance of c from the line a → b in units of |ab| (> 0: c on the left)."""
+    d = b - a
+    cross = d[..., 0] * (c[..., 1] - a[..., 1]) - d[..., 1] * (c[..., 0] - a[..., 0])
+    return cross / np.maximum(np.sum(d * d, axis=-1), np.finfo(float).tiny)
 
 
-def crosses_itself(segments: NDArray) -> bool:
+def crosses_itself(segments: NDArray, depth: float = CROSSING_DEPTH) -> bool:
     """Whether two of ``segments`` (b, 2, 2) that share no end point cross at a point interior
-    to both (each one's ends strictly on either side of the other's line)."""
+    to both: each one's ends on either side of the other's line, farther from it than
+    ``depth`` times that segment's length."""
     p, q = segments[:, None, 0], segments[:, None, 1]
     r, s = segments[None, :, 0], segments[None, :, 1]
     shared = (
@@ -43,7 +49,9 @@ def crosses_itself(segments: NDArray) -> bool:
         | np.all(q == r, axis=-1)
         | np.all(q == s, axis=-1)
     )
-    proper = (_orientation(p, q, r) * _orientation(p, q, s) < 0) & (
-        _orientation(r, s, p) * _orientation(r, s, q) < 0
-    )
+
+    def apart(u: NDArray, v: NDArray) -> NDArray:
+        return (u * v < 0) & (np.abs(u) > depth) & (np.abs(v) > depth)
+
+    proper = apart(_side(p, q, r), _side(p, q, s)) & apart(_side(r, s, p), _side(r, s, q))
     return bool(np.any(proper & ~shared))

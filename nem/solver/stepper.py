@@ -453,7 +453,10 @@ class NemStepper(CloudEdits):
         free = (start_domain.node_flags & ON_FREE).astype(bool) & ~self.on_plate
         weight = np.where(free, np.sum((self.nodes - start) ** 2, axis=1), 0.0)
         edges = start_domain.boundary_edges
-        self.nodes = restore_volume(self.nodes, edges, start_domain.volume, weight, self.on_axis)
+        nodes = restore_volume(self.nodes, edges, start_domain.volume, weight, self.on_axis)
+        # a free node at the plate may be pushed below it by round-off (z = −3.6e-11 m stopped
+        # a 300-node 60 s drop at t = 50.8 s: every retry started below the plate)
+        self.nodes = np.column_stack([nodes[:, 0], np.maximum(nodes[:, 1], 0.0)])
         corrected = polygon_volume(self.nodes, edges)
         self.cloud_record = {**self.cloud_record, "volume_corrected": corrected - moved}
 
