@@ -3,8 +3,9 @@
 ``nem.solver.cloud`` plans them (pure functions of arrays); :class:`CloudEdits` carries them out
 on the per-node arrays of ``nem.solver.stepper.NemStepper``, which inherits it. It reads the
 stepper's ``scene``, ``nodes``, ``target``, ``a``, ``layers``, ``inside``, the boundary masks
-``on_plate``, ``on_axis``, ``on_lateral`` and what the nodes carry of the last solves
-(``HISTORIES``), and updates them and ``cloud_record``; its ``_alpha_shape`` (the fluid
+``on_plate``, ``on_axis``, ``on_lateral``, the step's carried boundary ``region``
+(``nem.carried_region``) and what the nodes carry of the last solves (``HISTORIES``), and
+updates them and ``cloud_record``; its ``_alpha_shape`` (the fluid
 domain of a cloud, or BlowUp) is also the stepper's.
 """
 

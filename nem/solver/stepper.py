@@ -4,7 +4,9 @@ Per step: orientation a at the nodes by ``nem.physics.orientation.step`` with th
 gradient (SCNI-smoothed; the seed's eq. 30 is undefined at the nodes); nodes move with the fluid,
 x ← x + Δt v (eq. 27, the midpoint rule, or Adams–Bashforth 2 from the carried velocities). The
 midpoint predictor solves at t_n + Δt/2 with a^{n+1/2}, and a^{n+1} takes its gradient;
-Delaunay + α-shape again; the mixed Stokes problem is solved on the new cloud. A node that
+Delaunay + α-shape again (with ``nem.carried_region`` the last domain's boundary, carried by the
+nodes, decides the triangles at the free surface); the mixed Stokes problem is solved on the
+new cloud. A node that
 reaches the plate is put on it and sticks (no slip).
 With ``[inertia] enabled`` the solve carries ρ Dv/Dt (``nem.solver.inertia``): the nodes carry
 their velocities between steps, the step-0 velocity is the scene's initial one, not a solve.
