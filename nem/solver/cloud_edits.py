@@ -59,22 +59,22 @@ class CloudEdits:
         inputs (compared by value): a step asks for the same cloud's shape up to three times
         (the check after an insertion, the removal's "before", the solve), and each is a
         Delaunay triangulation."""
+        region = self.region if inside is not None else None  # the region needs the inside
         memo = self._shape_memo
         if (
             memo is not None
             and all(map(_same, memo[:3], (nodes, target, inside)))
-            and memo[4] is self.region
+            and memo[4] is region
         ):
             return memo[3]
         o = self.scene.nem
-        region = self.region if inside is not None else None
         domain = alpha_shape(
             nodes, o.alpha, spacing=target, inside=inside, inside_cap=o.inside_cap, region=region
         )
         self._shape_memo = (
             *(None if a is None else a.copy() for a in (nodes, target, inside)),
             domain,
-            self.region,
+            region,
         )
         return domain
 
