@@ -74,7 +74,12 @@ def test_are_contact_lines_advanced_only_where_the_cloud_follows_the_film(
 
     monkeypatch.setattr(cloud_edits, "contact_line_landings", recorded)
     scene = load_scene("scenes/paper_drop_60s.toml").with_overrides(
-        {"geometry.nodes": 200, "suspension.Np": 0.0, "nem.spacing": spacing}
+        {
+            "geometry.nodes": 200,
+            "suspension.Np": 0.0,
+            "nem.spacing": spacing,
+            "nem.carried_region": spacing == "local",  # it needs the local spacing
+        }
     )
     stepper = NemStepper(scene)
     stepper.solve()

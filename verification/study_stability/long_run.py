@@ -34,6 +34,7 @@ ADAPTIVE = {
     "time.orientation_per_step": 0.4,
     "nem.spacing": "local",
     "nem.remove_length": 0.5,
+    "nem.carried_region": True,
 }
 
 
