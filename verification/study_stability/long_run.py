@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from nem.scene import load_scene
+from verification.report import REPO
 from verification.study_stability.runs import RunSummary, run_case
 
 
@@ -25,24 +27,36 @@ def sizes(quick: bool) -> tuple[int, tuple[str, ...]]:
     return (100, ("nem",)) if quick else (1000, ("nem", "fem-p1p0-stab"))
 
 
-# The same time span with the long-run scene's settings (scenes/paper_drop_60s.toml): adaptive
-# steps up to 1 s, the midpoint node update, a cloud that follows the film.
-ADAPTIVE = {
-    "time.dt": 1.0,
-    "time.adaptive": True,
-    "time.position_update": "midpoint",
-    "time.orientation_per_step": 0.4,
-    "nem.spacing": "local",
-    "nem.remove_length": 0.5,
-    "nem.carried_region": True,
-}
+# The settings of the long-run scene (scenes/paper_drop_60s.toml) the adaptive case takes over
+# the same time span: adaptive steps up to its largest, its node update and orientation
+# criterion, a cloud that follows the film.
+LONG_SCENE = REPO / "scenes" / "paper_drop_60s.toml"
+ADAPTIVE_KEYS = (
+    "time.dt",
+    "time.adaptive",
+    "time.position_update",
+    "time.orientation_per_step",
+    "nem.spacing",
+    "nem.remove_length",
+    "nem.carried_region",
+)
+
+
+def adaptive_settings() -> dict:
+    """The long-run scene's values of ADAPTIVE_KEYS, as scene overrides."""
+    scene = load_scene(LONG_SCENE)
+    settings = {}
+    for key in ADAPTIVE_KEYS:
+        section, field = key.split(".")
+        settings[key] = getattr(getattr(scene, section), field)
+    return settings
 
 
 def sweep(drop, n_nodes: int, quick: bool) -> list[LongRun]:
     steps, solvers = sizes(quick)
     cases = [(solver, {}, "") for solver in solvers]
     cases += [("nem", {"nem.split_length": 0.0}, "no_insertion")]
-    cases += [("nem", {"time.end": steps * drop.time.dt, **ADAPTIVE}, "adaptive")]
+    cases += [("nem", {"time.end": steps * drop.time.dt, **adaptive_settings()}, "adaptive")]
     runs = []
     for solver, extra, name in cases:
         base = drop.with_overrides({"geometry.nodes": n_nodes, "time.steps": steps})
