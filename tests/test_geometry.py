@@ -287,25 +287,6 @@ def test_is_qhulls_flat_sliver_of_a_split_hull_edge_never_kept_for_an_inside_nod
     assert len(domain.orphans) == 0
 
 
-def test_does_the_inside_cap_drop_an_inside_nodes_triangle_to_a_far_surface_node_only():
-    # a 7 × 4 grid of spacing 1 with a 3 × 2 hole inside, and one surface node 5 above its top
-    # row; every grid node counts as inside (off the last free surface), the far node not
-    grid = np.array([(r, z) for z in range(4) for r in range(7)], dtype=float)
-    hole = (grid[:, 0] >= 2) & (grid[:, 0] <= 4) & (grid[:, 1] >= 1) & (grid[:, 1] <= 2)
-    nodes = np.vstack([grid[~hole], [[3.0, 8.0]]])
-    far = len(nodes) - 1
-    inside = np.ones(len(nodes), dtype=bool)
-    inside[far] = False
-    spacing = np.ones((len(nodes), 2))
-    plain = alpha_shape(nodes, 1.5, spacing=spacing, inside=inside)
-    capped = alpha_shape(nodes, 1.5, spacing=spacing, inside=inside, inside_cap=True)
-    # the inside rule keeps the triangles from the top row up to the far node (circumradius
-    # 2.6 against 1.5), the cap drops them; the hole, all inside nodes, stays filled in both
-    assert far in plain.triangles and far in capped.orphans
-    assert capped.area == pytest.approx(6.0 * 3.0)
-    assert plain.area > capped.area + 1.0
-
-
 def _loop(points) -> np.ndarray:
     """The closed polygon through ``points`` as segments (b, 2, 2)."""
     p = np.asarray(points, dtype=float)
@@ -347,6 +328,27 @@ def test_does_a_carried_region_decide_the_surface_triangles_in_place_of_alpha():
     assert sorted(domain.orphans.tolist()) == [3, 4, 8, 9, 13, 14]  # r = 3 and 4
     with pytest.raises(InputError, match="inside"):
         alpha_shape(nodes, 0.3, spacing=spacing, region=region)
+
+
+def test_does_the_sweep_find_exactly_the_segment_pairs_whose_boxes_overlap():
+    # against every pair tested: random segments of mixed lengths, with shared r and z values
+    # (closed boxes: a touch at an edge of the box counts) and a thin-film boundary
+    from nem.geometry.polygon import overlapping_pairs
+
+    rng = np.random.default_rng(3)
+    start = rng.integers(0, 20, size=(300, 2)).astype(float)
+    clouds = [np.stack([start, start + rng.integers(-3, 4, size=(300, 2))], axis=1)]
+    r = np.linspace(0.0, 8.0, 200)
+    film = np.concatenate([np.c_[r, np.zeros_like(r)], np.c_[r[::-1], 0.05 + 0.01 * r[::-1]]])
+    clouds.append(np.stack([film, np.roll(film, -1, axis=0)], axis=1))
+    for segments in clouds:
+        lo, hi = segments.min(axis=1), segments.max(axis=1)
+        overlap = np.all((lo[:, None] <= hi[None]) & (lo[None] <= hi[:, None]), axis=-1)
+        expected = {(a, b) for a, b in zip(*np.nonzero(np.triu(overlap, k=1)))}
+        i, j = overlapping_pairs(segments)
+        found = {(min(a, b), max(a, b)) for a, b in zip(i.tolist(), j.tolist())}
+        assert found == expected and len(i) == len(found)
+    assert len(overlapping_pairs(clouds[1])[0]) < 4 * len(clouds[1])  # about b, not b²
 
 
 def test_is_a_crossing_shallower_than_the_depth_a_touch_and_a_deeper_one_a_crossing():

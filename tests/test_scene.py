@@ -76,12 +76,7 @@ MALFORMED = [
     (variant(nem={"alpha": [1.0, 2.0]}), "nem.alpha"),
     (variant(nem={"gauss_order": 0}), "nem.gauss_order"),
     (variant(nem={"pressure": "edge"}), "nem.pressure"),
-    (variant(nem={"inside_cap": True}), "nem.inside_cap"),  # needs spacing = "local"
     (variant(nem={"carried_region": True}), "nem.carried_region"),  # needs spacing = "local"
-    (
-        variant(nem={"spacing": "local", "carried_region": True, "inside_cap": True}),
-        "nem.carried_region",
-    ),
     (variant(fem={"mesh": "hex"}), "fem.mesh"),
     (variant(fem={"penalty": -0.1}), "fem.penalty"),
     (variant(time__steps=0), "time.steps"),

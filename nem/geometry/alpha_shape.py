@@ -96,7 +96,6 @@ def alpha_shape(
     h: float | None = None,
     spacing=None,
     inside=None,
-    inside_cap: bool = False,
     region=None,
 ) -> AlphaShape:
     """α-shape of a node cloud: Delaunay triangles with circumradius <= α·h.
@@ -126,12 +125,6 @@ def alpha_shape(
         Nodes known to lie inside the fluid (a Lagrangian cloud's nodes off its free surface):
         every triangle with one of them as a vertex is kept, and only the triangles between
         surface nodes are judged by their circumradius, so no hole opens inside the fluid.
-    inside_cap : bool, optional
-        With ``inside``: a triangle that fails α and has a vertex on the surface is kept by the
-        inside rule only if its circumradius is at most α·max(s̄_r, s̄_z) (α·h without a local
-        spacing), the isotropic criterion at the coarser spacing. Without it such a triangle
-        can join an inside node to a surface node far away: at the rim of a spinning film the
-        crest then caps the concave flank behind it with air.
     region : array_like, shape (b, 2, 2), optional
         With ``inside``: closed polygon(s) as segments, the fluid's boundary carried from the
         last domain (:mod:`nem.geometry.polygon`). A triangle with a vertex on the surface (not
@@ -191,14 +184,6 @@ def alpha_shape(
             raise InputError(f"inside must have shape ({len(x)},), got {inner.shape}")
         # never a flat triangle (qhull's slivers of collinear nodes: an area of round-off)
         by_inside = inner[all_tri].any(axis=1) & ~flat(x, all_tri)
-        if inside_cap:
-            # one that fails α and reaches the surface: kept only within α at the coarser
-            # spacing (without a local spacing α is that criterion, and it failed)
-            reach = np.flatnonzero(by_inside & ~keep & ~inner[all_tri].all(axis=1))
-            if coarse is None:
-                by_inside[reach] = False
-            else:
-                by_inside[reach] = _coarse_enough(x, all_tri, reach, coarse)
         keep |= by_inside
         if region is not None:
             surface = np.flatnonzero(~inner[all_tri].all(axis=1))

@@ -37,12 +37,32 @@ def _side(a: NDArray, b: NDArray, c: NDArray) -> NDArray:
     return cross / np.maximum(np.sum(d * d, axis=-1), np.finfo(float).tiny)
 
 
+def overlapping_pairs(segments: NDArray) -> tuple[NDArray, NDArray]:
+    """Pairs (i, j), i ≠ j once each, of ``segments`` (b, 2, 2) whose bounding boxes overlap
+    (closed boxes): sort and sweep in r, then keep the pairs that overlap in z too. Two
+    segments that meet anywhere are such a pair; along a thin film the plate and the surface
+    overlap in r but not in z, so the pairs number about b, not b²."""
+    lo, hi = segments.min(axis=1), segments.max(axis=1)
+    order = np.argsort(lo[:, 0], kind="stable")
+    start = lo[order, 0]
+    # segment k of the sorted list overlaps in r every later one that starts before it ends
+    later = np.searchsorted(start, hi[order, 0], side="right") - np.arange(1, len(order) + 1)
+    later = np.maximum(later, 0)
+    first = np.repeat(np.arange(len(order)), later)
+    offset = np.arange(len(first)) - np.repeat(np.cumsum(later) - later, later)
+    i, j = order[first], order[first + 1 + offset]
+    in_z = (lo[i, 1] <= hi[j, 1]) & (lo[j, 1] <= hi[i, 1])
+    return i[in_z], j[in_z]
+
+
 def crosses_itself(segments: NDArray, depth: float = CROSSING_DEPTH) -> bool:
     """Whether two of ``segments`` (b, 2, 2) that share no end point cross at a point interior
     to both: each one's ends on either side of the other's line, farther from it than
-    ``depth`` times that segment's length."""
-    p, q = segments[:, None, 0], segments[:, None, 1]
-    r, s = segments[None, :, 0], segments[None, :, 1]
+    ``depth`` times that segment's length. Only pairs whose bounding boxes overlap are tested
+    (:func:`overlapping_pairs`)."""
+    i, j = overlapping_pairs(segments)
+    p, q = segments[i, 0], segments[i, 1]
+    r, s = segments[j, 0], segments[j, 1]
     shared = (
         np.all(p == r, axis=-1)
         | np.all(p == s, axis=-1)

@@ -40,14 +40,11 @@ Sections and fields (``*`` = required; defaults otherwise)
     two nodes closer than this multiple of the spacing one is removed (default 0: never; must be
     < split_length / 2); ``spacing`` ``"initial"`` | ``"local"`` (``nem.solver.cloud.SPACINGS``):
     what α, split_length and remove_length are measured against, the initial spacing (default)
-    or each node's local target spacing (s_r, s_z) that follows a thinning film; ``inside_cap``
-    bool (default false; needs ``spacing = "local"``): a triangle at a node inside the last
-    domain that fails α and reaches the surface is kept only within α times the coarser
-    spacing (``nem.geometry.alpha_shape(inside_cap=...)``); ``carried_region`` bool (default
-    false; needs ``spacing = "local"``, not with ``inside_cap``): a triangle with a vertex on
-    the last domain's free surface is kept iff its centroid lies inside that domain's
-    boundary carried by the moved nodes, and a step whose carried boundary crosses itself is
-    retried smaller (``nem.geometry.alpha_shape(region=...)``).
+    or each node's local target spacing (s_r, s_z) that follows a thinning film;
+    ``carried_region`` bool (default false; needs ``spacing = "local"``): a triangle with a
+    vertex on the last domain's free surface is kept iff its centroid lies inside that
+    domain's boundary carried by the moved nodes, and a step whose carried boundary crosses
+    itself is retried smaller (``nem.geometry.alpha_shape(region=...)``).
 ``[fem]``
     ``mesh`` ``"structured"`` | ``"criss-cross"`` (default ``"structured"``); ``smoothing``
     ``"laplacian"`` | ``"harmonic"`` (default ``"laplacian"``); ``penalty`` >= 0, dimensionless

@@ -241,20 +241,13 @@ class NemOptions(Section):
     remove_length: float = rule_field(Number(ge=0, le=0.8), default=0.0)
     spacing: str = rule_field(Choice(SPACINGS), default="initial")
     alpha: float = rule_field(Number(gt=0, le=100), default=1.5)
-    # the inside rule's triangles with a surface vertex held to α at the coarser spacing
-    inside_cap: bool = rule_field(Flag(), default=False)
     # the triangles at the surface kept iff inside the last domain's boundary, carried
     carried_region: bool = rule_field(Flag(), default=False)
 
     def _cross_check(self) -> None:
-        if self.inside_cap and self.spacing != "local":
-            # the inside rule (and so its cap) acts only where the cloud follows the film
-            self._refuse("inside_cap", 'needs nem.spacing = "local"')
         if self.carried_region and self.spacing != "local":
             # it replaces α at the surface, where only the inside rule knows the surface
             self._refuse("carried_region", 'needs nem.spacing = "local"')
-        if self.carried_region and self.inside_cap:
-            self._refuse("carried_region", "replaces what nem.inside_cap bounds: set one of them")
         if self.remove_length > 0.0 and not self.remove_length < 0.5 * self.split_length:
             # the halves of a split edge would be removed again at once
             self._refuse(

@@ -68,9 +68,7 @@ class CloudEdits:
         ):
             return memo[3]
         o = self.scene.nem
-        domain = alpha_shape(
-            nodes, o.alpha, spacing=target, inside=inside, inside_cap=o.inside_cap, region=region
-        )
+        domain = alpha_shape(nodes, o.alpha, spacing=target, inside=inside, region=region)
         self._shape_memo = (
             *(None if a is None else a.copy() for a in (nodes, target, inside)),
             domain,
