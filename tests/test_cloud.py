@@ -203,6 +203,31 @@ def test_removal_plan_takes_interior_before_boundary_and_never_a_corner_or_the_s
     assert 2 * by_name["corner-plate"] + 1 in gone  # never the corner
 
 
+def test_is_a_stretched_axis_edge_split_beside_an_off_axis_node_that_the_removal_then_takes():
+    # axis nodes at z = 0 and 2 (spacing 1: the edge is 2 long), an interior node 0.2 off the
+    # axis beside the midpoint, and a far node closing the triangle
+    nodes = np.array([[0.0, 0.0], [0.0, 2.0], [0.2, 1.0], [3.0, 1.0]])
+    triangles = np.array([[0, 2, 1], [0, 3, 2], [2, 3, 1]])
+    spacing = np.ones((4, 2))
+    on_axis = np.array([True, True, False, False])
+
+    def axis_split(plan):
+        return [(int(a), int(b)) for a, b in zip(plan.i, plan.j) if on_axis[a] and on_axis[b]]
+
+    assert axis_split(cloud.split_plan(triangles, nodes, spacing, 1.6, 0.5)) == []
+    plan = cloud.split_plan(triangles, nodes, spacing, 1.6, 0.5, on_axis)
+    assert axis_split(plan) == [(0, 1)]
+    # an axis node already at the midpoint still crowds it
+    crowded = np.vstack([nodes, [[0.0, 1.1]]])
+    on_axis5 = np.append(on_axis, True)
+    plan5 = cloud.split_plan(triangles, crowded, np.ones((5, 2)), 1.6, 0.5, on_axis5)
+    assert axis_split(plan5) == []
+    # the new axis node and the interior node are a crowded pair: the interior node goes
+    both = np.vstack([nodes, [[0.0, 1.0]]])
+    bits = np.array([ON_AXIS | ON_PLATE, ON_AXIS | ON_FREE, 0, ON_FREE, ON_AXIS])
+    assert cloud.removal_plan(both, np.ones((5, 2)), bits, 0.5).tolist() == [2]
+
+
 def test_does_removal_leave_no_two_neighbours_out_at_once():
     nodes = np.array([[0.0, 0.0], [0.1, 0.0], [0.2, 0.0], [0.3, 0.0]])
     gone = cloud.removal_plan(nodes, np.ones((4, 2)), np.zeros(4, dtype=int), 0.5)

@@ -144,13 +144,25 @@ class Split:
 
 
 def split_plan(
-    triangles: NDArray, nodes: NDArray, spacing: NDArray, split_length: float, crowd: float
+    triangles: NDArray,
+    nodes: NDArray,
+    spacing: NDArray,
+    split_length: float,
+    crowd: float,
+    on_axis: NDArray | None = None,
 ) -> Split:
     """Material edges longer than ``split_length`` local spacings whose midpoint crowds no node.
 
     ``triangles`` are the last step's kept triangles, carried by the moved ``nodes``: a midpoint
     lies in the fluid. A midpoint closer than ``crowd`` local spacings to a node, or to another
     new midpoint, is skipped: the removal would take it (or its neighbour) away again.
+
+    ``on_axis`` (n,) bool, given when the removal runs: the midpoint of an edge between two axis
+    nodes is crowded only by axis nodes. An off-axis node beside it goes in the removal (of a
+    pair, the node on fewer boundaries), so the axis keeps its own resolution. Without this the
+    columns of interior nodes a few hundredths of s_r off the axis blocked every axis midpoint:
+    on a 300-node 60 s drop the top axis cell grew to 2.3 s_z, and the top node ended 2.4 %
+    above the film around it.
     """
     edges, owner = material_edges(triangles)
     i, j = edges.T
@@ -161,6 +173,12 @@ def split_plan(
     mid = 0.5 * (nodes[i] + nodes[j])
     mid_spacing = 0.5 * (spacing[i] + spacing[j])
     near, _ = cKDTree(scaled(nodes, spacing)).query(scaled(mid, mid_spacing))
+    if on_axis is not None:
+        axial = on_axis[i] & on_axis[j]
+        if axial.any():
+            axis = np.flatnonzero(on_axis)
+            tree = cKDTree(scaled(nodes[axis], spacing[axis]))
+            near[axial], _ = tree.query(scaled(mid[axial], mid_spacing[axial]))
     ok = near > crowd
     keep = np.flatnonzero(ok)
     # of two new midpoints closer than crowd, keep the one of the longer edge (listed first)

@@ -106,8 +106,10 @@ class CloudEdits:
         """
         o = self.scene.nem
         crowd = o.remove_length if o.remove_length > 0.0 else cloud.MIN_INSERT_SPACING
+        # with removal on, an axis midpoint is judged against the axis alone (split_plan)
+        on_axis = self.on_axis if o.remove_length > 0.0 else None
         plan = cloud.split_plan(
-            start_domain.triangles, self.nodes, self.target, o.split_length, crowd
+            start_domain.triangles, self.nodes, self.target, o.split_length, crowd, on_axis
         )
         i, j = plan.i, plan.j
         if not len(i):
