@@ -212,7 +212,11 @@ def test_is_a_stretched_axis_edge_split_beside_an_off_axis_node_that_the_removal
     on_axis = np.array([True, True, False, False])
 
     def axis_split(plan):
-        return [(int(a), int(b)) for a, b in zip(plan.i, plan.j) if on_axis[a] and on_axis[b]]
+        return [
+            (int(a), int(b))
+            for a, b in zip(plan.i, plan.j, strict=True)
+            if on_axis[a] and on_axis[b]
+        ]
 
     assert axis_split(cloud.split_plan(triangles, nodes, spacing, 1.6, 0.5)) == []
     plan = cloud.split_plan(triangles, nodes, spacing, 1.6, 0.5, on_axis)

@@ -330,6 +330,33 @@ def test_does_a_carried_region_decide_the_surface_triangles_in_place_of_alpha():
         alpha_shape(nodes, 0.3, spacing=spacing, region=region)
 
 
+def test_does_a_pocket_pinched_to_the_surface_come_out_as_its_own_clockwise_loop():
+    # a 4 × 2 box (counter-clockwise) whose bottom passes (2, 0) twice: a triangular pocket of
+    # area 0.25 (clockwise) hangs from it, and a separate square hole of area 0.04 sits inside
+    from nem.geometry.polygon import loops, small_pockets
+
+    nodes = np.array(
+        [(0, 0), (2, 0), (4, 0), (4, 2), (0, 2), (1.75, 0.5), (2.25, 0.5)]
+        + [(3.0, 1.0), (3.0, 1.2), (3.2, 1.2), (3.2, 1.0)],
+        dtype=float,
+    )
+    box = [(0, 1), (1, 2), (2, 3), (3, 4), (4, 0)]
+    pocket = [(1, 5), (5, 6), (6, 1)]
+    hole = [(7, 8), (8, 9), (9, 10), (10, 7)]
+    for order in (box + pocket + hole, pocket + hole + box, hole + box[:1] + pocket + box[1:]):
+        edges = np.array(order)
+        found = loops(nodes, edges)
+        assert sorted(len(loop) for loop in found) == [3, 4, 5]
+        assert sorted(np.concatenate(found).tolist()) == list(range(len(edges)))
+        for loop in found:  # each loop is a closed walk
+            assert np.array_equal(edges[loop, 1], np.roll(edges[loop, 0], -1))
+        cell = np.ones(len(nodes))
+        small = small_pockets(nodes, edges, cell, 0.1)
+        assert {tuple(e) for e in edges[small].tolist()} == set(hole)  # 0.04 < 0.1 < 0.25
+        closed = {tuple(e) for e in edges[small_pockets(nodes, edges, cell, 0.3)].tolist()}
+        assert closed == set(hole) | set(pocket)  # never the box, whatever its size
+
+
 def test_does_the_sweep_find_exactly_the_segment_pairs_whose_boxes_overlap():
     # against every pair tested: random segments of mixed lengths, with shared r and z values
     # (closed boxes: a touch at an edge of the box counts) and a thin-film boundary
@@ -344,9 +371,9 @@ def test_does_the_sweep_find_exactly_the_segment_pairs_whose_boxes_overlap():
     for segments in clouds:
         lo, hi = segments.min(axis=1), segments.max(axis=1)
         overlap = np.all((lo[:, None] <= hi[None]) & (lo[None] <= hi[:, None]), axis=-1)
-        expected = {(a, b) for a, b in zip(*np.nonzero(np.triu(overlap, k=1)))}
+        expected = {(a, b) for a, b in zip(*np.nonzero(np.triu(overlap, k=1)), strict=True)}
         i, j = overlapping_pairs(segments)
-        found = {(min(a, b), max(a, b)) for a, b in zip(i.tolist(), j.tolist())}
+        found = {(min(a, b), max(a, b)) for a, b in zip(i.tolist(), j.tolist(), strict=True)}
         assert found == expected and len(i) == len(found)
     assert len(overlapping_pairs(clouds[1])[0]) < 4 * len(clouds[1])  # about b, not b²
 

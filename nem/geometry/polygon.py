@@ -37,6 +37,51 @@ def _side(a: NDArray, b: NDArray, c: NDArray) -> NDArray:
     return cross / np.maximum(np.sum(d * d, axis=-1), np.finfo(float).tiny)
 
 
+def loops(nodes: NDArray, edges: NDArray) -> list[NDArray]:
+    """The closed loops of oriented boundary ``edges`` (b, 2) of a region (inside on their
+    left) through ``nodes`` (n, 2): each loop the indices of its edges in order, every edge in
+    exactly one loop. Where the boundary passes a node twice (it starts two edges: an air
+    pocket pinched to the surface) an edge is followed by the first edge counter-clockwise from
+    it, reversed: the pocket comes out as a loop of its own, clockwise (negative area), and the
+    boundary around it as another, whatever the order of ``edges``."""
+    starting: dict[int, list[int]] = {}
+    for k, a in enumerate(edges[:, 0].tolist()):
+        starting.setdefault(a, []).append(k)
+    following = np.full(len(edges), -1)
+    for k, (a, b) in enumerate(edges.tolist()):
+        out = starting.get(b, [])
+        if len(out) == 1:
+            following[k] = out[0]
+        elif out:
+            back = nodes[a] - nodes[b]
+            way = nodes[edges[out, 1]] - nodes[b]
+            # counter-clockwise angle from back to each way out, in [0, 2π)
+            turn = np.arctan2(back[0] * way[:, 1] - back[1] * way[:, 0], way @ back)
+            following[k] = out[int(np.argmin(np.mod(turn, 2.0 * np.pi)))]
+    used = np.zeros(len(edges), dtype=bool)
+    found = []
+    for first in range(len(edges)):
+        loop, k = [], first
+        while k >= 0 and not used[k]:
+            used[k] = True
+            loop.append(k)
+            k = following[k]
+        if loop:
+            found.append(np.asarray(loop, dtype=np.intp))
+    return found
+
+
+def small_pockets(nodes: NDArray, edges: NDArray, cell_area: NDArray, cells: float) -> NDArray:
+    """Which ``edges`` (b, 2) bound a pocket, a clockwise loop (:func:`loops`), whose area is
+    below ``cells`` times the mean ``cell_area`` (n,) of its nodes (bool mask)."""
+    small = np.zeros(len(edges), dtype=bool)
+    for loop in loops(nodes, edges):
+        a, b = edges[loop].T
+        area = 0.5 * np.sum(nodes[a, 0] * nodes[b, 1] - nodes[b, 0] * nodes[a, 1])
+        small[loop] = area < 0.0 and -area < cells * np.mean(cell_area[a])
+    return small
+
+
 def overlapping_pairs(segments: NDArray) -> tuple[NDArray, NDArray]:
     """Pairs (i, j), i ≠ j once each, of ``segments`` (b, 2, 2) whose bounding boxes overlap
     (closed boxes): sort and sweep in r, then keep the pairs that overlap in z too. Two

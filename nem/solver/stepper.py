@@ -31,7 +31,7 @@ from nem.errors import BlowUp, InputError, StepRejected
 from nem.geometry.alpha_shape import ON_FREE
 from nem.geometry.boundary import nearest_distances, on_line, plate_and_axis
 from nem.geometry.delaunay import nodal_spacing
-from nem.geometry.polygon import crosses_itself
+from nem.geometry.polygon import crosses_itself, small_pockets
 from nem.io import Snapshot, header_for
 from nem.layout import initial_nodes, validate_meridian_nodes
 from nem.linalg import LINEAR_RECORD, NO_SOLVE_RECORD, LinearSolver
@@ -63,6 +63,13 @@ from nem.solver.volume import polygon_volume, restore_volume
 # triangle at 915× the step before, which then set Δt ≈ 3e-5 s for ever; step-to-step ratios of
 # the fastest speed otherwise stayed within 0.9–1.13).
 SPEED_JUMP = 100.0
+# With nem.carried_region a pocket of air (a clockwise loop of the boundary, a hole or one pinched
+# to the surface) smaller than this many target cells s_r s_z is closed, fluid from then on. The
+# carried boundary never closes one by itself, so a pocket the rim traps on the plate only
+# shrinks: on a 300-node 60 s drop (spin_ensemble member 3) one shrank to 5e-6 cells with its
+# nodes 1e-9 m apart, its triangles degenerated and every retry failed from t = 57.35 s. A cloud
+# does not resolve a pocket smaller than its cells; closing one adds at most that much fluid.
+POCKET_CELLS = 0.1
 
 # What a failed step restores (every update rebinds these attributes, none mutates them).
 STATE = (
@@ -344,10 +351,14 @@ class NemStepper(CloudEdits):
         snaps that follow the move at any Δt (a node put on the plate or on the axis, a
         contact-line landing, the volume correction) are not judged: a step that only they
         make cross would be refused down to dt_min (seen on the 977-node drop at t = 48 s).
+        Pockets of air smaller than POCKET_CELLS target cells are left out of the region: they
+        close (``polygon.small_pockets``).
         """
         if not self.scene.nem.carried_region:
             return
         edges = start_domain.boundary_edges
+        cell = np.prod(self.target, axis=1)
+        edges = edges[~small_pockets(start_domain.nodes, edges, cell, POCKET_CELLS)]
         if crosses_itself(moved[edges]):
             raise StepRejected(
                 f"the carried boundary crosses itself in a step of {dt:g} s: "
