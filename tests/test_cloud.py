@@ -232,10 +232,51 @@ def test_is_a_stretched_axis_edge_split_beside_an_off_axis_node_that_the_removal
     assert cloud.removal_plan(both, np.ones((5, 2)), bits, 0.5).tolist() == [2]
 
 
-def test_does_removal_leave_no_two_neighbours_out_at_once():
-    nodes = np.array([[0.0, 0.0], [0.1, 0.0], [0.2, 0.0], [0.3, 0.0]])
-    gone = cloud.removal_plan(nodes, np.ones((4, 2)), np.zeros(4, dtype=int), 0.5)
-    assert len(gone) == 1
+def graded_film(seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """A jittered anisotropic cloud whose s_z follows a thickness that varies with r (a film
+    thinning towards a rim), s_r constant: neighbours far from the plate differ in s_z by a few
+    per cent, as on the 60 s drop."""
+    rng = np.random.default_rng(seed)
+    r = rng.uniform(0.0, 1.0, 600)
+    h = 0.05 * (1.0 + 2.0 * r**2)
+    z = h * rng.uniform(0.0, 1.0, 600)
+    spacing = np.column_stack([np.full(600, 0.03), h / 12.0])
+    return np.column_stack([r, z]), spacing
+
+
+def test_do_near_pairs_find_every_pair_the_mean_spacing_metric_makes_close():
+    nodes, spacing = graded_film(0)
+    i, j = np.triu_indices(len(nodes), 1)
+    every = cloud.metric_length(nodes, i, j, spacing)
+    pairs, d = cloud.crowded_pairs(nodes, spacing, 0.5)
+    close = every <= 0.5
+    assert {tuple(p) for p in pairs} == set(zip(i[close], j[close], strict=True))
+    np.testing.assert_allclose(np.sort(d), np.sort(every[close]), rtol=1e-12)
+    # dividing each node by its own spacing (the old neighbour query) misses some of them
+    own = np.linalg.norm(nodes[i] / spacing[i] - nodes[j] / spacing[j], axis=1)
+    assert np.sum(close & (own > 0.5)) > 0
+
+
+def test_does_removal_thin_a_cluster_in_one_step_and_leave_every_removed_node_covered():
+    nodes, spacing = graded_film(1)
+    cluster = nodes[0] + 0.01 * spacing[0] * np.random.default_rng(2).standard_normal((40, 2))
+    nodes = np.vstack([nodes, cluster])
+    spacing = np.vstack([spacing, np.repeat(spacing[:1], 40, axis=0)])
+    bits = np.zeros(len(nodes), dtype=int)
+    gone = cloud.removal_plan(nodes, spacing, bits, 0.5)
+    kept = np.setdiff1d(np.arange(len(nodes)), gone)
+    assert len(gone) >= 40  # the cluster and the crowded pairs of the film
+    pairs, _ = cloud.crowded_pairs(nodes[kept], spacing[kept], 0.5)
+    assert len(pairs) == 0  # no two interior nodes left that close
+    for g in gone:  # each removed node has a kept node within remove_length
+        d = cloud.metric_length(nodes, np.full(len(kept), g), kept, spacing)
+        assert d.min() <= 0.5
+
+
+def test_is_a_row_of_crowded_nodes_thinned_to_the_oldest():
+    nodes = np.array([[0.0, 0.0], [0.1, 0.0], [0.2, 0.0], [0.3, 0.0], [0.6, 0.0]])
+    gone = cloud.removal_plan(nodes, np.ones((5, 2)), np.zeros(5, dtype=int), 0.5)
+    assert gone.tolist() == [1, 2, 3]  # node 4 is 0.6 from node 0, the one kept
 
 
 def test_do_new_nodes_get_the_sibson_interpolant_of_a_on_the_old_domain(monkeypatch):

@@ -34,6 +34,7 @@ STUDIES = (
     "stability",
     "spin_long",
     "spin_ensemble",
+    "spin_steps",
     "rheology",
     "paper_figures",
     "impact",

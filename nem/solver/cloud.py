@@ -64,13 +64,39 @@ def metric_length(nodes: NDArray, i: NDArray, j: NDArray, spacing: NDArray) -> N
     return np.linalg.norm((nodes[i] - nodes[j]) / mean, axis=1)
 
 
-def scaled(points: NDArray, spacing: NDArray) -> NDArray:
-    """Points in units of their own target spacing (r/s_r, z/s_z), for neighbour queries.
+def near_pairs(
+    points: NDArray, point_spacing: NDArray, nodes: NDArray, spacing: NDArray, length: float
+) -> tuple[NDArray, NDArray, NDArray]:
+    """Every (point p, node k) at most ``length`` apart in the metric of their mean spacing:
+    |S̄⁻¹ (x_p − x_k)| <= length, S̄ = (S_p + S_k) / 2, as ``metric_length`` measures an edge.
 
-    Distances in these coordinates are metric lengths wherever the spacing varies slowly over a
-    cell (it follows the film thickness, smooth on the scale of a cell).
+    Returns the point indices, node indices and metric lengths. S̄ is at most the largest
+    spacing of either set, so the candidates are the pairs closer than ``length`` in units of
+    that largest spacing (a KD-tree query), filtered by the exact length: none is missed, however
+    fast the spacing varies (dividing each point by its own spacing instead is off by
+    z Δs_z / s_z², up to several spacings far from the plate where neighbours' s_z differ by a
+    few per cent).
     """
-    return points / spacing
+    if not len(points) or not len(nodes):
+        empty = np.zeros(0, dtype=np.intp)
+        return empty, empty, np.zeros(0)
+    largest = np.maximum(point_spacing.max(axis=0), spacing.max(axis=0))
+    close = cKDTree(points / largest).sparse_distance_matrix(
+        cKDTree(nodes / largest), length, output_type="ndarray"
+    )
+    p, k = close["i"].astype(np.intp), close["j"].astype(np.intp)
+    mean = 0.5 * (point_spacing[p] + spacing[k])
+    d = np.linalg.norm((points[p] - nodes[k]) / mean, axis=1)
+    keep = d <= length
+    return p[keep], k[keep], d[keep]
+
+
+def crowded_pairs(nodes: NDArray, spacing: NDArray, length: float) -> tuple[NDArray, NDArray]:
+    """Node pairs (k, 2), i < j, at most ``length`` apart in their mean spacing, and their lengths
+    (``near_pairs`` of the cloud with itself)."""
+    i, j, d = near_pairs(nodes, spacing, nodes, spacing, length)
+    upper = i < j
+    return np.column_stack([i[upper], j[upper]]), d[upper]
 
 
 def film_thickness(domain: AlphaShape, r: NDArray, window: NDArray) -> NDArray:
@@ -172,21 +198,18 @@ def split_plan(
         return Split(i, j, owner)
     mid = 0.5 * (nodes[i] + nodes[j])
     mid_spacing = 0.5 * (spacing[i] + spacing[j])
-    near, _ = cKDTree(scaled(nodes, spacing)).query(scaled(mid, mid_spacing))
-    if on_axis is not None:
-        axial = on_axis[i] & on_axis[j]
-        if axial.any():
-            axis = np.flatnonzero(on_axis)
-            tree = cKDTree(scaled(nodes[axis], spacing[axis]))
-            near[axial], _ = tree.query(scaled(mid[axial], mid_spacing[axial]))
-    ok = near > crowd
+    p, k, _ = near_pairs(mid, mid_spacing, nodes, spacing, crowd)
+    if on_axis is not None:  # an axis midpoint is crowded by axis nodes alone
+        p = p[~(on_axis[i] & on_axis[j])[p] | on_axis[k]]
+    ok = np.ones(len(i), dtype=bool)
+    ok[p] = False
     keep = np.flatnonzero(ok)
     # of two new midpoints closer than crowd, keep the one of the longer edge (listed first)
     length = metric_length(nodes, i[keep], j[keep], spacing)
     keep = keep[np.argsort(-length, kind="stable")]
     taken = np.zeros(len(keep), dtype=bool)
-    tree = cKDTree(scaled(mid[keep], mid_spacing[keep]))
-    for a, b in sorted(tree.query_pairs(crowd)):
+    pairs, _ = crowded_pairs(mid[keep], mid_spacing[keep], crowd)
+    for a, b in sorted(map(tuple, pairs)):
         if not taken[a]:
             taken[b] = True
     keep = np.sort(keep[~taken])
@@ -203,38 +226,39 @@ def _count_bits(flags: NDArray) -> NDArray:
 
 
 def removal_plan(nodes: NDArray, spacing: NDArray, bits: NDArray, remove_length: float) -> NDArray:
-    """Nodes to remove: one of each pair closer than ``remove_length`` local spacings.
+    """Nodes to remove: of each pair closer than ``remove_length`` local spacings, one goes
+    where the rules below allow it, until no such pair is left.
 
-    Pairs are taken closest first; of a pair, the node on fewer boundaries goes, and only if its
-    partner lies on every boundary it lies on (an interior node before a plate or axis node, a
-    plate or axis node only for a partner on the same line, which stays straight) and it is no
-    corner (on two boundaries: the plate and axis corner, the contact line, the top of the
-    axis, a lateral side). Free-surface nodes are never removed: the surface is their polygon,
-    and removing one changes the fluid volume (by ~1e-4 of it per node on the paper drop). A
-    node whose partner or neighbour was just removed is kept this time, so no hole opens at once.
+    The nodes are taken in turn, those on more boundaries first, then the older (lower index)
+    first; a node goes if a node already kept lies within ``remove_length`` and on every
+    boundary it lies on (an interior node before a plate or axis node, a plate or axis node only
+    for a partner on the same line, which stays straight) and it is no corner (on two
+    boundaries: the plate and axis corner, the contact line, the top of the axis, a lateral
+    side). Free-surface nodes are never removed: the surface is their polygon, and removing one
+    changes the fluid volume (by ~1e-4 of it per node on the paper drop). Every removed node
+    has a kept node within ``remove_length``, so no hole opens, and a cluster (nodes a rim
+    squeezes against the contact line) is thinned in one step, however many nodes it holds.
     """
     if remove_length <= 0.0:
         return np.zeros(0, dtype=np.intp)
-    tree = cKDTree(scaled(nodes, spacing))
-    pairs = tree.query_pairs(remove_length, output_type="ndarray")
+    pairs, _ = crowded_pairs(nodes, spacing, remove_length)
     if not len(pairs):
         return np.zeros(0, dtype=np.intp)
-    i, j = pairs.T
-    d = metric_length(nodes, i, j, spacing)
-    order = np.argsort(d, kind="stable")
+    both = np.concatenate([pairs, pairs[:, ::-1]])
+    both = both[np.lexsort((both[:, 1], both[:, 0]))]
+    start = np.searchsorted(both[:, 0], np.arange(len(nodes) + 1))
     count = _count_bits(bits)
-    busy = np.zeros(len(nodes), dtype=bool)
-    gone = []
-    for a, b in pairs[order]:
-        if busy[a] or busy[b]:
-            continue
-        # the victim: fewer boundary bits; a tie goes to the later (newer) node
-        victim, keeper = (a, b) if (count[a], -a) < (count[b], -b) else (b, a)
-        if count[victim] > 1 or (bits[victim] & (~bits[keeper] | ON_FREE)):
-            continue
-        gone.append(victim)
-        busy[tree.query_ball_point(tree.data[victim], 1.0)] = True  # its whole cell
-    return np.sort(np.asarray(gone, dtype=np.intp))
+    crowded = np.unique(pairs)
+    kept = np.zeros(len(nodes), dtype=bool)
+    gone = np.zeros(len(nodes), dtype=bool)
+    for node in crowded[np.lexsort((crowded, -count[crowded]))]:
+        removable = count[node] <= 1 and not bits[node] & ON_FREE
+        if removable:
+            partners = both[start[node] : start[node + 1], 1]
+            partners = partners[kept[partners]]
+            gone[node] = bool(np.any((bits[node] & ~bits[partners]) == 0))
+        kept[node] = not gone[node]
+    return np.flatnonzero(gone)
 
 
 def free_edge_count(domain: AlphaShape) -> int:

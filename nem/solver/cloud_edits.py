@@ -98,11 +98,13 @@ class CloudEdits:
         The edges are those of the last step's α-shape triangles, carried by the moving nodes
         (a midpoint lies in the fluid), measured in local target spacings. Lagrangian nodes
         spread radially while the film thins; without new nodes the stretched triangles outgrow
-        α and the film tears (PFEM practice, DESIGN §3). A new node takes a, the layer count and
-        the target spacing by Sibson interpolation at the material point it is, on the domain
+        α and the film tears (PFEM practice, DESIGN §3). A new node takes a and the layer count
+        by Sibson interpolation at the material point it is, on the domain
         the step started from (a convex combination: a stays symmetric, of unit trace and
         positive semi-definite), what it carries of the last solves (HISTORIES) the same way,
-        and the boundary flags its two ends share.
+        and the boundary flags its two ends share. Its target spacing until the next solve is
+        the mean of its ends', the one ``split_plan`` measured it with: the removal that
+        follows sees it as the split did.
         """
         o = self.scene.nem
         crowd = o.remove_length if o.remove_length > 0.0 else cloud.MIN_INSERT_SPACING
@@ -128,7 +130,7 @@ class CloudEdits:
         self.nodes = np.concatenate([self.nodes, 0.5 * (self.nodes[i] + self.nodes[j])])
         self.a = np.concatenate([self.a, (weights @ self.a.reshape(n, 9)).reshape(-1, 3, 3)])
         self.layers = np.concatenate([self.layers, weights @ self.layers])
-        self.target = np.concatenate([self.target, weights @ self.target])
+        self.target = np.concatenate([self.target, 0.5 * (self.target[i] + self.target[j])])
         for name in HISTORIES:
             if getattr(self, name) is not None:
                 setattr(self, name, getattr(self, name).appended(weights))
