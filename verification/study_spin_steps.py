@@ -9,7 +9,7 @@ step's share of each figure: for a scheme of order p in Δt the scene's run is o
 (``spin_ensemble``) measures the round-off share; this study the step's.
 
 N_p = 0 only: the Newtonian run's steps are set by the shear and displacement criteria, which
-the fibre run shares (the orientation criterion sets 15 of its 1076 steps on 977 nodes).
+set nearly all of the fibre run's steps too (``spin_long``'s "steps set by").
 """
 
 from __future__ import annotations
