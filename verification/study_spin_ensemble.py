@@ -22,7 +22,7 @@ from nem.layout import initial_nodes
 from nem.scene import load_scene
 from verification.study_spin_long import SCENE, VOLUME_LIMIT, LongRun, late_slope, long_run
 
-NODES = 300  # a 60 s run of the 977-node drop takes 6–8 min on a core; 300 nodes take 1–2
+NODES = 300  # a 60 s run of the 977-node drop takes about 3 min on 2 cores; 300 nodes under 1
 MEMBERS = 5
 JITTER = 1e-9  # of the initial spacing
 
