@@ -78,7 +78,7 @@ def format_scene(scene: Scene) -> str:
     """The resolved scene as TOML (parseable back), derived quantities as comments."""
     data = scene.to_dict()
     derived = _derived(scene)
-    lines = [f"{key} = {_toml_value(data.pop(key))}" for key in ("name", "description")]
+    lines = [f"{key} = {_toml_value(data.pop(key))}" for key in ("name", "description", "scheme")]
     for section, table in data.items():
         lines += ["", f"[{section}]"]
         for key, value in table.items():

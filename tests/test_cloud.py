@@ -146,7 +146,8 @@ def test_is_the_initial_target_spacing_the_initial_spacing_everywhere(name):
     stepper = NemStepper(scene)
     stepper.solve()
     np.testing.assert_allclose(stepper.target, stepper.spacing, rtol=1e-12)
-    isotropic = NemStepper(scene.with_overrides({"nem.spacing": "initial"}))
+    seed_alpha = {"nem.spacing": "initial", "nem.carried_region": False}
+    isotropic = NemStepper(scene.with_overrides(seed_alpha))
     isotropic.solve()
     np.testing.assert_array_equal(stepper.domain.triangles, isotropic.domain.triangles)
 

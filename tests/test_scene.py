@@ -76,7 +76,7 @@ MALFORMED = [
     (variant(nem={"alpha": [1.0, 2.0]}), "nem.alpha"),
     (variant(nem={"gauss_order": 0}), "nem.gauss_order"),
     (variant(nem={"pressure": "edge"}), "nem.pressure"),
-    (variant(nem={"carried_region": True}), "nem.carried_region"),  # needs spacing = "local"
+    (variant(nem={"carried_region": True, "spacing": "initial"}), "nem.carried_region"),
     (variant(fem={"mesh": "hex"}), "fem.mesh"),
     (variant(fem={"penalty": -0.1}), "fem.penalty"),
     (variant(time__steps=0), "time.steps"),
@@ -209,9 +209,52 @@ def test_defaults_of_optional_sections():
     )
     assert scene.nem.pressure_jump == 0.01
     assert scene.time.orientation_method == "exact"
-    assert scene.time.position_update == "euler"
     assert (scene.output.vtk, scene.output.every, scene.output.orientation) == (True, 1, False)
     assert scene.geometry.lateral == "free"
+
+
+def test_are_the_defaults_the_cloud_that_follows_the_film():
+    scene = parse_scene(variant())
+    assert scene.scheme == "film"
+    assert (scene.nem.spacing, scene.nem.remove_length, scene.nem.carried_region) == (
+        "local",
+        0.5,
+        True,
+    )
+    assert (scene.time.position_update, scene.time.volume_correction) == ("ab2", True)
+
+
+def test_does_the_seed_scheme_give_the_seeds_settings_under_the_keys_a_scene_leaves_out():
+    seed = parse_scene({**variant(), "scheme": "seed"})
+    assert (seed.nem.spacing, seed.nem.remove_length, seed.nem.carried_region) == (
+        "initial",
+        0.0,
+        False,
+    )
+    assert (seed.time.position_update, seed.time.volume_correction) == ("euler", False)
+    stated = parse_scene({**variant(time__position_update="midpoint"), "scheme": "seed"})
+    assert stated.time.position_update == "midpoint"
+    assert stated.nem.spacing == "initial"
+
+
+def test_is_an_unknown_scheme_refused_naming_the_choices():
+    with pytest.raises(SceneError, match=r"scheme = 'fast'.*film.*seed|scheme.*film.*seed"):
+        parse_scene({**variant(), "scheme": "fast"})
+
+
+def test_is_the_volume_correction_on_only_where_the_volume_is_conserved():
+    assert parse_scene(variant()).time.volume_correction is True
+    film = load_scene(SCENES / "flat_film.toml")
+    assert film.geometry.lateral != "free"
+    assert film.time.volume_correction is False
+
+
+def test_may_an_adaptive_run_leave_out_dt_and_a_fixed_one_not():
+    adaptive = parse_scene(variant(time={"end": 30.0, "adaptive": True}))
+    assert adaptive.time.steps is None
+    assert adaptive.time.dt == pytest.approx(30.0 / 60)
+    with pytest.raises(SceneError, match=r"time\.dt is missing"):
+        parse_scene(variant(time={"steps": 10}))
 
 
 def test_paper_drop_matches_the_seed_and_documented_regime():

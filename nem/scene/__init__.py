@@ -7,7 +7,11 @@ out of range; the :class:`SceneError` names the field, the value and what is all
 
 Sections and fields (``*`` = required; defaults otherwise)
 
-``name`` (default: the file stem), ``description`` (default ``""``)
+``name`` (default: the file stem), ``description`` (default ``""``), ``scheme`` ``"film"``
+(default: every field below at its default, the cloud that follows the thinning film) |
+``"seed"`` (Cueto et al. 2008's scheme for the fields the scene leaves out: ``nem.spacing =
+"initial"``, ``nem.remove_length = 0``, ``nem.carried_region = false``, ``time.position_update =
+"euler"``, ``time.volume_correction = false``; ``nem.scene.schema.SCHEMES``)
 
 ``[fluid]`` *
     ``viscosity`` * [Pa s] > 0; ``density`` * [kg/m3] > 0; exactly one of ``omega`` [rad/s] >= 0
@@ -37,32 +41,35 @@ Sections and fields (``*`` = required; defaults otherwise)
     circumradius limit as a multiple of the nodal spacing (default 1.5);
     ``split_length`` >= 0: a material edge stretched beyond this multiple of the spacing gets a
     new node at its midpoint (default 1.6; 0 never inserts); ``remove_length`` in [0, 0.8]: of
-    two nodes closer than this multiple of the spacing one is removed (default 0: never; must be
-    < split_length / 2); ``spacing`` ``"initial"`` | ``"local"`` (``nem.solver.cloud.SPACINGS``):
-    what α, split_length and remove_length are measured against, the initial spacing (default)
-    or each node's local target spacing (s_r, s_z) that follows a thinning film;
-    ``carried_region`` bool (default false; needs ``spacing = "local"``): a triangle with a
-    vertex on the last domain's free surface is kept iff its centroid lies inside that
-    domain's boundary carried by the moved nodes, and a step whose carried boundary crosses
-    itself is retried smaller (``nem.geometry.alpha_shape(region=...)``).
+    two nodes closer than this multiple of the spacing one is removed (default 0.5; 0: never;
+    must be < split_length / 2); ``spacing`` ``"local"`` | ``"initial"``
+    (``nem.solver.cloud.SPACINGS``): what α, split_length and remove_length are measured
+    against, each node's local target spacing (s_r, s_z) that follows a thinning film (default)
+    or the initial spacing; ``carried_region`` bool (default true; needs ``spacing =
+    "local"``): a triangle with a vertex on the last domain's free surface is kept iff its
+    centroid lies inside that domain's boundary carried by the moved nodes, and a step whose
+    carried boundary crosses itself is retried smaller (``nem.geometry.alpha_shape(region=...)``).
 ``[fem]``
     ``mesh`` ``"structured"`` | ``"criss-cross"`` (default ``"structured"``); ``smoothing``
     ``"laplacian"`` | ``"harmonic"`` (default ``"laplacian"``); ``penalty`` >= 0, dimensionless
     pressure-jump stabilisation factor of ``fem-p1p0-stab`` (default 0.05).
 ``[time]`` *
-    ``dt`` * [s] > 0 (the step; with ``adaptive`` the largest step); exactly one of ``steps``
+    ``dt`` [s] > 0 (the step, required for a fixed-step run; with ``adaptive`` the largest
+    step, default end / 60); exactly one of ``steps``
     integer >= 1 or ``end`` [s] > 0 (a fixed-Δt run to ``end`` shortens its last step to land
     on it); ``adaptive`` bool (default false; needs ``end``): each step the largest the
     criteria of ``nem.solver.timestep`` allow, within ``shear_per_step`` (max |∇v| Δt, in
     (0, 10], default 0.5), ``spacings_per_step`` (node displacement in local spacings, in
-    (0, 5], default 1) and ``orientation_per_step`` (max ‖Δa‖, in (0, 1], default 0.1);
+    (0, 5], default 1) and ``orientation_per_step`` (max ‖Δa‖, in (0, 1], default 0.4);
     ``dt_min`` [s] > 0, < dt, only with ``adaptive``: below it the run stops (default 1e-6 dt);
     ``orientation_method`` ``"euler"`` (the seed's) | ``"rk4"`` | ``"exact"``, one of
     ``nem.physics.orientation.allowed_methods(closure)`` (default
     ``default_method(closure)``: ``"exact"`` for the quadratic closure, ``"rk4"`` for the
     others, which ``"exact"`` does not integrate); ``position_update`` ``"euler"`` |
     ``"midpoint"`` | ``"ab2"`` (Adams–Bashforth 2 from the last two solves: one solve a step,
-    the first step midpoint; default ``"euler"``).
+    the first step midpoint; default ``"ab2"``); ``volume_correction`` bool (NEM: after each
+    move the free surface is put back to the step's starting volume; default on wherever the
+    volume is conserved, ``geometry.lateral = "free"``, and refused elsewhere).
 ``[inertia]``
     ``enabled`` bool, ρ Dv/Dt in the momentum equation (default false: Stokes flow; refused with
     ``fluid.omega`` > 0, whose rotating frame would need Coriolis and v_θ); ``scheme``

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from nem.scene.rules import SceneError, Section, show
-from nem.scene.schema import REQUIRED, SECTIONS, Scene
+from nem.scene.schema import REQUIRED, SCHEMES, SECTIONS, Scene
 
 # input keys that replace each other (a unit or an alternative parameterisation)
 _ALTERNATIVE = {
@@ -80,7 +80,7 @@ def _parse_section(cls: type[Section], raw: Any, name: str) -> Section:
 def _parse(mapping: Any, source: str) -> Scene:
     if not isinstance(mapping, Mapping):
         raise SceneError(f"a scene must be a table, got {type(mapping).__name__}")
-    allowed = ("name", "description", *SECTIONS)
+    allowed = ("name", "description", "scheme", *SECTIONS)
     for key in mapping:
         if key not in allowed:
             raise SceneError(
@@ -89,15 +89,26 @@ def _parse(mapping: Any, source: str) -> Scene:
     for key in REQUIRED:
         if key not in mapping:
             raise SceneError(f"[{key}] is missing: required section", field=key)
+    scheme = mapping.get("scheme", "film")
+    preset = SCHEMES.get(scheme, {}) if isinstance(scheme, str) else {}  # Scene refuses others
     sections = {
-        key: _parse_section(cls, mapping.get(key, {}), key) for key, cls in SECTIONS.items()
+        key: _parse_section(cls, _with_preset(mapping.get(key, {}), preset.get(key)), key)
+        for key, cls in SECTIONS.items()
     }
     default_name = Path(source).stem if not source.startswith("<") else "scene"
     return Scene(
         name=mapping.get("name", default_name),
         description=mapping.get("description", ""),
+        scheme=scheme,
         **sections,
     )
+
+
+def _with_preset(raw: Any, preset: Mapping[str, Any] | None) -> Any:
+    """A section's table with the scheme's defaults under the keys it leaves out."""
+    if not preset or not isinstance(raw, Mapping):
+        return raw
+    return {**preset, **raw}
 
 
 def parse_scene(mapping: Mapping[str, Any], source: str = "<dict>") -> Scene:

@@ -139,12 +139,16 @@ class Choice:
 
 @dataclass(frozen=True)
 class Flag:
-    """A TOML boolean."""
+    """A TOML boolean; None allowed when ``optional`` (the scene resolves a default)."""
+
+    optional: bool = False
 
     def describe(self) -> str:
         return "true or false"
 
-    def __call__(self, value: Any) -> bool:
+    def __call__(self, value: Any) -> bool | None:
+        if value is None and self.optional:
+            return None
         if not isinstance(value, bool | np.bool_):
             raise Refused(f"must be {self.describe()}")
         return bool(value)

@@ -57,7 +57,20 @@ SHAPES = ("gaussian_drop", "flat_film", "sphere")
 LATERAL = ("free", "exact_traction", "exact_velocity")
 #: Node / vertex update over a step, implemented by both steppers' ``advance``.
 POSITION_UPDATES = ("euler", "midpoint", "ab2")
+#: Named schemes (the scene's top-level ``scheme``) and the defaults each gives the fields a
+#: scene leaves out. "film" (the default) is the field defaults: the cloud that follows the
+#: thinning film (docs/decisions/0014-film-scheme-defaults.md); "seed" is Cueto et al. 2008's:
+#: α against the initial spacing, no removal, no carried region, Euler positions, no correction.
+SCHEMES: dict[str, dict[str, dict[str, Any]]] = {
+    "film": {},
+    "seed": {
+        "nem": {"spacing": "initial", "remove_length": 0.0, "carried_region": False},
+        "time": {"position_update": "euler", "volume_correction": False},
+    },
+}
 MIN_NODES = 20
+#: An adaptive run without ``time.dt`` takes at most end / this as its largest step.
+DEFAULT_ADAPTIVE_STEPS = 60
 
 
 def resolve_alternative(
@@ -238,11 +251,11 @@ class NemOptions(Section):
     pressure: str = rule_field(Choice(PRESSURES), default="node")
     pressure_jump: float = rule_field(Number(ge=0, le=100), default=0.01)
     split_length: float = rule_field(Number(ge=0, le=100), default=1.6)
-    remove_length: float = rule_field(Number(ge=0, le=0.8), default=0.0)
-    spacing: str = rule_field(Choice(SPACINGS), default="initial")
+    remove_length: float = rule_field(Number(ge=0, le=0.8), default=0.5)
+    spacing: str = rule_field(Choice(SPACINGS), default="local")
     alpha: float = rule_field(Number(gt=0, le=100), default=1.5)
     # the triangles at the surface kept iff inside the last domain's boundary, carried
-    carried_region: bool = rule_field(Flag(), default=False)
+    carried_region: bool = rule_field(Flag(), default=True)
 
     def _cross_check(self) -> None:
         if self.carried_region and self.spacing != "local":
@@ -282,7 +295,8 @@ class TimeOptions(Section):
 
     SECTION: ClassVar[str] = "time"
 
-    dt: float = rule_field(Number(gt=0, unit="s"))
+    # the step; adaptive: the largest step, default end / DEFAULT_ADAPTIVE_STEPS (set below)
+    dt: float | None = rule_field(Number(gt=0, unit="s", optional=True), default=None)
     steps: int | None = rule_field(Integer(1, 10_000_000, optional=True), default=None)
     end: float | None = rule_field(Number(gt=0, unit="s", optional=True), default=None)
     adaptive: bool = rule_field(Flag(), default=False)
@@ -296,9 +310,10 @@ class TimeOptions(Section):
     orientation_method: str | None = rule_field(
         Choice(ORIENTATION_METHODS, optional=True), default=None
     )
-    position_update: str = rule_field(Choice(POSITION_UPDATES), default="euler")
-    # NEM: restore the boundary polygon's volume after each move (``nem.solver.volume``)
-    volume_correction: bool = rule_field(Flag(), default=False)
+    position_update: str = rule_field(Choice(POSITION_UPDATES), default="ab2")
+    # NEM: restore the boundary polygon's volume after each move (``nem.solver.volume``);
+    # None: on wherever the volume is conserved (geometry.lateral = "free"), set by Scene
+    volume_correction: bool | None = rule_field(Flag(optional=True), default=None)
 
     def _cross_check(self) -> None:
         if (self.steps is None) == (self.end is None):
@@ -310,6 +325,14 @@ class TimeOptions(Section):
             )
         if self.adaptive and self.end is None:
             self._refuse("adaptive", "needs time.end (an adaptive run stops at a time, not a step)")
+        if self.dt is None:
+            if not self.adaptive:
+                raise SceneError(
+                    "time.dt is missing: required for a fixed-step run, > 0 [s] (an adaptive "
+                    "run may leave it out)",
+                    field="time.dt",
+                )
+            object.__setattr__(self, "dt", self.end / DEFAULT_ADAPTIVE_STEPS)
         if self.dt_min is not None:
             if not self.adaptive:
                 self._refuse("dt_min", "only used with time.adaptive = true: leave it out")
@@ -416,6 +439,7 @@ class Scene(Section):
     initial: InitialState = rule_field(Instance(InitialState))
     output: OutputOptions = rule_field(Instance(OutputOptions))
     solver: SolverOptions = rule_field(Instance(SolverOptions))
+    scheme: str = rule_field(Choice(tuple(SCHEMES)), default="film")
 
     def _check_orientation_method(self) -> None:
         """The orientation integrator must suit the closure: "exact" linearises the quadratic
@@ -435,7 +459,12 @@ class Scene(Section):
             ) from None
 
     def _check_volume_correction(self) -> None:
-        """The correction keeps the fluid's volume: only where no fluid crosses the boundary."""
+        """The correction keeps the fluid's volume: only where no fluid crosses the boundary
+        (an unset one is on exactly there)."""
+        if self.time.volume_correction is None:
+            on = self.geometry.lateral == "free"
+            object.__setattr__(self, "time", dataclasses.replace(self.time, volume_correction=on))
+            return
         if self.time.volume_correction and self.geometry.lateral != "free":
             raise SceneError(
                 "time.volume_correction = true is not allowed with geometry.lateral = "

@@ -31,10 +31,10 @@ from nem.physics import orientation
 SHEAR_PER_STEP = 0.5
 #: Default largest node displacement per step, in local spacings.
 SPACINGS_PER_STEP = 1.0
-#: Default largest change of a per step (Frobenius norm): about what the paper drop's first steps
-#: take at Δt = 0.08 s, where the stability study's Δt sweep (exact integrator) keeps the
-#: eigenvalue range of a within 0.01 of its Δt = 0.005 s value.
-ORIENTATION_PER_STEP = 0.1
+#: Default largest change of a per step (Frobenius norm): the second-order position updates keep
+#: a within the stability study's Δt sweep up to its largest step (figures.json
+#: ``stability.dt_sweep.*``), whose first step changes a by more than this.
+ORIENTATION_PER_STEP = 0.4
 #: A move longer than this many local spacings tangles the cloud: the step is refused (a fixed
 #: run stops, an adaptive one retries smaller). Also the upper bound of ``spacings_per_step``.
 MAX_STEP_SPACINGS = 5.0
