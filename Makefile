@@ -29,7 +29,7 @@ $(STAMP): pyproject.toml $(LOCK)
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --require-hashes --no-deps -r $(LOCK)
 	$(PY) -m pip install --no-deps --no-build-isolation -e .
-	$(PY) -m nem.kernels  # compile the numba kernels now, not in the first run
+	$(PY) -m nem.compile_kernels  # compile the numba kernels now, not in the first run
 	touch $(STAMP)
 
 # Regenerate the lock from pyproject.toml (newest versions its bounds allow) with pip-tools in a

@@ -11,7 +11,7 @@ Plain function API (used by the verification suite):
   u_r = 0 on the axis. ``StokesSolution`` has ``status`` (``"ok"``/``"singular"``/…),
   ``diagnostics``, ``velocity_at_vertices()``, ``pressure_at_vertices()``, and ``cells`` /
   ``evaluate(bary)``: its fields for the error norms of ``verification.norms``.
-- Exact solutions (patch, flat film) live in ``nem.exact``, shared with the NEM solver.
+- Exact solutions (patch, flat film) live in ``nem.exact_solutions``, shared with the NEM solver.
 - ``mesh_quality(p, t) -> MeshQuality(min_angle_deg, max_aspect, n_inverted)``.
 - ``FemStepper(scene, solver)`` (``fem_baseline.stepper``): the driver protocol.
 """

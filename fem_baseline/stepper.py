@@ -29,7 +29,7 @@ from fem_baseline.mesh import mesh_profile, mesh_sphere, plate_facets
 from fem_baseline.pairs import get_pair
 from fem_baseline.quality import mesh_quality, signed_areas
 from fem_baseline.stokes import StokesSolution, solve_stokes
-from nem import exact
+from nem import exact_solutions as exact
 from nem.errors import BlowUp, StepRejected
 from nem.geometry.boundary import edge_spacing, on_line, plate_and_axis
 from nem.geometry.delaunay import triangle_volumes

@@ -20,8 +20,8 @@ from typing import Any
 
 from nem.errors import BlowUp, InputError
 from nem.layout import initial_nodes, spacing
+from nem.registry import SOLVERS
 from nem.scene import Scene, load_scene
-from nem.solvers import SOLVERS
 from nem.sweep import METRICS
 from nem.sweep.overrides import parse_assignments
 
@@ -105,7 +105,7 @@ def _check(args: argparse.Namespace) -> int:
 def _run(args: argparse.Namespace) -> int:
     scene = _load(args)
     from nem.driver import run  # the solvers are imported only when a run is asked for
-    from nem.solvers import make_stepper
+    from nem.registry import make_stepper
 
     out_dir = Path(args.out) if args.out else Path("out") / f"{scene.name}-{args.solver}"
     stepper = make_stepper(scene, args.solver)

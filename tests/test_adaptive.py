@@ -286,7 +286,7 @@ def test_is_a_step_whose_carried_boundary_crosses_itself_refused_and_undone(monk
 
 @pytest.mark.parametrize("solver", ["nem", "fem-p2p1"])
 def test_does_an_adaptive_run_of_the_drop_finish_at_its_end(tmp_path, solver):
-    from nem.solvers import make_stepper
+    from nem.registry import make_stepper
 
     scene = load_scene("scenes/paper_drop.toml").with_overrides(
         {

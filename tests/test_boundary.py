@@ -20,8 +20,8 @@ from nem.geometry.boundary import (
     plate_and_axis,
     rectangle_sides,
 )
+from nem.registry import make_stepper
 from nem.scene import load_scene
-from nem.solvers import make_stepper
 
 SCENES = sorted(Path("scenes").glob("*.toml"))
 SMALL_NODES = 200

@@ -69,7 +69,7 @@ class FakeResult:
 
 @pytest.fixture
 def fake_solvers(monkeypatch):
-    """Stand-ins for nem.solvers / nem.driver: record calls, return what a test asks for."""
+    """Stand-ins for nem.registry / nem.driver: record calls, return what a test asks for."""
     calls: dict = {"outcome": FakeResult("ok", None)}
 
     def make_stepper(scene, name):
@@ -85,7 +85,7 @@ def fake_solvers(monkeypatch):
         return calls["outcome"]
 
     monkeypatch.setitem(
-        sys.modules, "nem.solvers", types.SimpleNamespace(make_stepper=make_stepper)
+        sys.modules, "nem.registry", types.SimpleNamespace(make_stepper=make_stepper)
     )
     monkeypatch.setitem(sys.modules, "nem.driver", types.SimpleNamespace(run=run))
     return calls
@@ -166,7 +166,7 @@ def test_progress_is_silent_when_not_a_terminal_or_disabled(stream, enabled):
 
 def test_run_set_overrides_the_scene(fake_solvers, tmp_path, monkeypatch):
     seen = {}
-    fake = sys.modules["nem.solvers"]
+    fake = sys.modules["nem.registry"]
 
     def make_stepper(scene, name):
         seen["scene"] = scene

@@ -330,8 +330,8 @@ def test_is_the_linear_closure_unphysical_in_elongation_whatever_the_step():
 @pytest.mark.parametrize("solver", ("nem", "fem-p2p1"))
 def test_does_the_paper_drop_step_with_every_closure(solver):
     from nem import driver
+    from nem.registry import make_stepper
     from nem.scene import load_scene
-    from nem.solvers import make_stepper
 
     base = load_scene("scenes/paper_drop.toml").with_overrides(
         {"geometry.nodes": 200, "time.steps": 1}

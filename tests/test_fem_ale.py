@@ -6,7 +6,7 @@ import pytest
 import nem.physics.constitutive as constitutive
 from fem_baseline import mesh_rectangle, solve_stokes
 from fem_baseline.stepper import FemStepper
-from nem import exact
+from nem import exact_solutions as exact
 from nem.errors import BlowUp
 from nem.scene import parse_scene
 

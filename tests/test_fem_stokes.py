@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from fem_baseline import mesh_rectangle, solve_stokes
-from nem import exact
+from nem import exact_solutions as exact
 from verification.norms import errors
 
 STABLE = ("fem-p1p0-stab", "fem-p2p1", "fem-mini")

@@ -11,10 +11,10 @@ from nem.cli import main
 from nem.driver import run
 from nem.geometry.alpha_shape import ON_FREE
 from nem.layout import initial_nodes, spacing
+from nem.registry import make_stepper
 from nem.scene import SceneError, load_scene
 from nem.solver.contact import CROWD_SPACINGS, land
 from nem.solver.stepper import NemStepper
-from nem.solvers import make_stepper
 
 IMPACT = load_scene("scenes/drop_impact.toml")
 

@@ -108,7 +108,7 @@ def test_does_the_decaying_pipe_mode_decay_at_its_rate_on_a_coarse_cloud():
 
 
 def _sigma() -> float:
-    from nem import exact
+    from nem import exact_solutions as exact
 
     return exact.bessel_decay_rate(decay.RADIUS, eta=decay.VISCOSITY, density=decay.DENSITY)
 

@@ -16,7 +16,7 @@ from scipy.spatial import cKDTree
 from nem.errors import InputError
 from nem.geometry import alpha_shape
 from nem.interp import laplace, sibson
-from nem.interp._exact import two_prod, two_sum
+from nem.interp._error_free import two_prod, two_sum
 from nem.interp._walk import LOCATE_TOL
 from nem.solver.integration import scni_rule
 

@@ -6,9 +6,9 @@ from functools import cache
 import numpy as np
 import pytest
 
-import nem.linalg as la
+import nem.linalg.solver as la
 from fem_baseline import mesh_rectangle, solve_stokes
-from nem import exact
+from nem import exact_solutions as exact
 from nem.linalg import amg
 from nem.linalg.system import relative_residual
 from nem.scene import SceneError, load_scene, parse_scene

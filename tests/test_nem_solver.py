@@ -5,15 +5,15 @@ import json
 import numpy as np
 import pytest
 
-from nem import exact
+from nem import exact_solutions as exact
 from nem.driver import run
 from nem.errors import BlowUp
 from nem.io import validate_summary
 from nem.physics import constitutive
+from nem.registry import make_stepper
 from nem.scene import load_scene
 from nem.solver.problem import NemMethod, solve_on_nodes
 from nem.solver.stepper import NemStepper
-from nem.solvers import make_stepper
 
 PATCH = exact.linear_patch(c=0.7, p0=2.0, eta=1.0)
 

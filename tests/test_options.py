@@ -7,8 +7,8 @@ the scene accepts but the code cannot do (a quadrature degree with no rule, say)
 import pytest
 
 from nem.driver import run
+from nem.registry import SOLVERS, make_stepper
 from nem.scene import choice_fields, load_scene
-from nem.solvers import SOLVERS, make_stepper
 
 SMALL = {"geometry.nodes": 120, "time.steps": 1}
 # options that only exist on the film: the drop is the base scene of everything else

@@ -2,7 +2,7 @@
 
 import scipy.sparse.linalg as spla
 
-from nem.exact import linear_patch
+from nem.exact_solutions import linear_patch
 from nem.linalg import direct
 from verification.methods import Problem, solve
 

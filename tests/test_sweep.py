@@ -250,12 +250,12 @@ def test_a_blow_up_is_a_failed_case_with_its_reason(tmp_path):
 
 
 def test_a_case_that_cannot_start_is_a_failed_case(tmp_path, monkeypatch):
-    import nem.solvers
+    import nem.registry
 
     def refuse(scene, name):
         raise InputError("this solver refuses the scene")
 
-    monkeypatch.setattr(nem.solvers, "make_stepper", refuse)
+    monkeypatch.setattr(nem.registry, "make_stepper", refuse)
     case = tiny_case(tmp_path)
     row = run_case(case, str(tmp_path))
     assert row["status"] == "failed"

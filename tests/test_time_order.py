@@ -10,8 +10,8 @@ h_axis between successive halvings by 4 for a second-order scheme, by 2 for a fi
 
 import pytest
 
+from nem.registry import make_stepper
 from nem.scene import load_scene
-from nem.solvers import make_stepper
 
 T_END = 0.32  # s: a whole number of steps at every Δt below
 

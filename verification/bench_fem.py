@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from fem_baseline import mesh_rectangle, solve_stokes
-from nem import exact
+from nem import exact_solutions as exact
 from verification import norms
 
 ETA, RHO, OMEGA, H = 10.0, 1150.0, 2000 * 2 * np.pi / 60, 1e-3

@@ -37,7 +37,7 @@ from functools import cache
 import numpy as np
 from numpy.typing import NDArray
 
-from nem.exact import ExactSolution
+from nem.exact_solutions import ExactSolution
 from nem.physics import constitutive, kinematics
 
 ETA = 1.0  # dimensionless viscosity

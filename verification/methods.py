@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fem_baseline import mesh_rectangle, solve_stokes
-from nem.exact import ExactSolution
+from nem.exact_solutions import ExactSolution
 from nem.geometry.boundary import rectangle_sides
 from nem.solver.problem import NemMethod, solve_on_nodes
 from verification import norms

@@ -27,7 +27,7 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from nem.exact import ExactSolution
+from nem.exact_solutions import ExactSolution
 from nem.geometry.delaunay import signed_areas
 from nem.solver.quadrature import conical_product_rule
 

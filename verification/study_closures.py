@@ -37,8 +37,8 @@ import numpy as np
 from nem import driver
 from nem.physics.closures import CLOSURES
 from nem.physics.orientation import default_method
+from nem.registry import make_stepper
 from nem.scene import load_scene
-from nem.solvers import make_stepper
 from verification.closure_checks import (
     closure_costs,
     is_physical,

@@ -28,8 +28,8 @@ from functools import cache
 
 import numpy as np
 
-from nem import exact as nem_exact
-from nem.exact import ExactSolution
+from nem import exact_solutions as nem_exact
+from nem.exact_solutions import ExactSolution
 from verification import norms
 from verification.fits import loglog_slope
 from verification.methods import METHODS, Problem, solve

@@ -23,10 +23,10 @@ from pathlib import Path
 
 import numpy as np
 
-from nem import exact as nem_exact
+from nem import exact_solutions as nem_exact
 from nem.driver import run as run_scene
+from nem.registry import make_stepper
 from nem.scene import load_scene
-from nem.solvers import make_stepper
 from verification.fits import loglog_slope
 from verification.methods import METHODS
 

@@ -34,8 +34,8 @@ import time
 import numpy as np
 
 from nem import driver
+from nem.registry import make_stepper
 from nem.scene import load_scene
-from nem.solvers import make_stepper
 from verification.orientation_measures import (
     TH,
     R,

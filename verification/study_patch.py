@@ -1,8 +1,9 @@
 """Study 2, patch tests: fields every consistent method must reproduce to round-off.
 
 In axisymmetry a linear velocity field with v_r = 0 on the axis and div v = 0 has the form
-v_r = c r, v_z = −2 c z + d: the linear patch (DESIGN §2, ``nem.exact.linear_patch``) and a
-rigid translation v_z = d, both exact Stokes solutions with p constant and no body force. The
+v_r = c r, v_z = −2 c z + d: the linear patch (DESIGN §2,
+``nem.exact_solutions.linear_patch``) and a rigid translation v_z = d, both exact Stokes
+solutions with p constant and no body force. The
 planar patches of 2-D codes have no other axisymmetric analogue: a shear v_r = γ z violates
 v_r = 0 on the axis, and v_z = c r needs a body force f_z = −η c / r that is singular there. The
 quadratic field v_z = c r², v_r = 0, p = p0 with f_z = −4 η c is an exact solution that only a
@@ -20,7 +21,7 @@ import sys
 
 import numpy as np
 
-from nem.exact import ExactSolution, linear_patch
+from nem.exact_solutions import ExactSolution, linear_patch
 from verification.methods import METHODS, Problem, solve
 
 R, H = 2.0, 1.0

@@ -36,9 +36,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from nem import driver
+from nem.registry import make_stepper
 from nem.scene import load_scene
 from nem.solver.stepper import NemStepper
-from nem.solvers import make_stepper
 from verification.report import REPO
 from verification.study_stability.runs import EIG_TOL, Guarded
 

@@ -11,8 +11,8 @@
 - Everywhere else: exact Sibson / Laplace values and closed-form gradients.
 
 The work is done by numba kernels, compiled on first use and cached on disk
-(``python -m nem.kernels`` compiles them ahead of a first run); ``numba.set_num_threads`` sets how
-many threads a call splits its points over.
+(``python -m nem.compile_kernels`` compiles them ahead of a first run);
+``numba.set_num_threads`` sets how many threads a call splits its points over.
 """
 
 from nem.interp.laplace import laplace

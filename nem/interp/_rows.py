@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from nem.interp._cavity import circumcentre, position
-from nem.interp._exact import two_prod, two_sum
+from nem.interp._error_free import two_prod, two_sum
 from nem.interp._weights import (
     fan_area,
     half_cotangents,

@@ -32,7 +32,7 @@ def sibson(
 
     over the new Voronoi edge s_I facing I (c_I its midpoint), split at m_I = (x + x_I) / 2
     into one piece per cavity boundary edge; then ∇φ_I = (∇A_I A - A_I ∇A) / A², formed with
-    exact sums and products (:mod:`nem.interp._exact`). Compiled (numba), terms in
+    exact sums and products (:mod:`nem.interp._error_free`). Compiled (numba), terms in
     :mod:`nem.interp._weights`.
 
     Parameters

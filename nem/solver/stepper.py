@@ -26,7 +26,7 @@ import time
 import numpy as np
 from numpy.typing import NDArray
 
-from nem import exact
+from nem import exact_solutions as exact
 from nem.errors import BlowUp, InputError, StepRejected
 from nem.geometry.alpha_shape import ON_FREE
 from nem.geometry.boundary import nearest_distances, on_line, plate_and_axis

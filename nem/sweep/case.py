@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from nem import solvers
+from nem import registry
 from nem.driver import run
 from nem.io import atomic_write, read_summary
 from nem.scene import parse_scene
@@ -40,7 +40,7 @@ class Case:
     Attributes
     ----------
     case_id : str, readable, stable and safe as a folder name
-    solver : str, a name of ``nem.solvers.SOLVERS``
+    solver : str, a name of ``nem.registry.SOLVERS``
     point : dict, dotted grid key → value as written in the sweep file
     scene : dict, the resolved scene (``Scene.to_dict()``), validated
     scene_hash : str, :func:`scene_hash` of ``scene`` and ``solver``
@@ -118,7 +118,7 @@ def run_case(case: Case, out_dir: str) -> dict[str, Any]:
     tic = time.perf_counter()
     try:
         scene = parse_scene(case.scene, source=case.case_id)
-        result = run(scene, solvers.make_stepper(scene, case.solver), partial, progress=False)
+        result = run(scene, registry.make_stepper(scene, case.solver), partial, progress=False)
         status, reason = result.status, result.reason
     except Exception as error:  # a case that cannot run is recorded as failed; the sweep goes on
         status, reason = "failed", f"{type(error).__name__}: {error}"

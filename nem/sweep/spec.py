@@ -26,8 +26,8 @@ from pathlib import Path
 from typing import Any
 
 from nem.errors import InputError
+from nem.registry import SOLVERS
 from nem.scene import Scene, SceneError, load_scene
-from nem.solvers import SOLVERS
 from nem.sweep.case import Case, make_case_id, scene_hash
 from nem.sweep.overrides import flatten, is_scalar
 

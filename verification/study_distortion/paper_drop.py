@@ -11,9 +11,9 @@ import numpy as np
 from fem_baseline import mesh_quality, solve_stokes
 from nem.driver import run as run_scene
 from nem.geometry.boundary import plate_and_axis
+from nem.registry import make_stepper
 from nem.scene import load_scene
 from nem.solver.problem import NemMethod, solve_on_nodes
-from nem.solvers import make_stepper
 from verification import norms
 from verification.infsup import mesh_from_domain
 from verification.study_distortion.problem import ETA, EXACT, centrifugal

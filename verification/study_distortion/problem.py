@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from nem.exact import flat_film
+from nem.exact_solutions import flat_film
 from nem.geometry.boundary import rectangle_sides
 from verification.methods import Problem
 

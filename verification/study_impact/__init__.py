@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from nem import exact
+from nem import exact_solutions as exact
 from nem.geometry.delaunay import nodal_spacing
 from nem.layout import initial_nodes
 from nem.scene import load_scene

@@ -1,7 +1,8 @@
 """The decaying axial mode of a pipe: the inertia term and its time integration on a node cloud.
 
-v_z = A J₀(λ₁ r/R) exp(−σ t), σ = ν λ₁²/R², v_r = 0, p = 0 (``nem.exact.bessel_decay``) is an exact
-Navier–Stokes solution: v does not depend on z, so v·∇v = 0. On a piece 0 <= r <= R,
+v_z = A J₀(λ₁ r/R) exp(−σ t), σ = ν λ₁²/R², v_r = 0, p = 0
+(``nem.exact_solutions.bessel_decay``) is an exact Navier–Stokes solution: v does not depend on
+z, so v·∇v = 0. On a piece 0 <= r <= R,
 0 <= z <= H of the pipe with no slip on the wall r = R, v_r = 0 on the axis and the exact traction
 σ·n (a shear traction ±η ∂v_z/∂r) on the two ends, it holds exactly on the piece too. The run
 steps it with the stepper's pieces (α-shape, integration rule, ``nem.solver.inertia``,
@@ -22,7 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import special
 
-from nem import exact
+from nem import exact_solutions as exact
 from nem.geometry import alpha_shape
 from nem.geometry.boundary import nearest_distances, on_line, plate_and_axis
 from nem.geometry.delaunay import nodal_spacing

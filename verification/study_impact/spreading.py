@@ -22,8 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from nem import driver
+from nem.registry import make_stepper
 from nem.scene import Scene
-from nem.solvers import make_stepper
 from verification.fits import loglog_slope
 from verification.study_stability.runs import Guarded
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from nem import exact
+from nem import exact_solutions as exact
 from nem.layout import initial_nodes
 from verification.study_stability.runs import CELL_HEADERS, RunSummary, run_case, yes_no
 

@@ -11,7 +11,7 @@ import numpy as np
 
 from nem import driver
 from nem.errors import BlowUp
-from nem.solvers import make_stepper
+from nem.registry import make_stepper
 
 # exact and rk4 keep a in the physical set to round-off; 1e-9 separates that from real overshoot
 EIG_TOL = 1e-9

@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from nem import exact
+from nem import exact_solutions as exact
 from verification.study_stability.runs import RunSummary, run_case, yes_no
 
 RATIOS = (1e-1, 1e-2, 1e-3)

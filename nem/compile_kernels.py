@@ -1,4 +1,4 @@
-"""Compile and cache every numba kernel: ``python -m nem.kernels``.
+"""Compile and cache every numba kernel: ``python -m nem.compile_kernels``.
 
 The kernels are compiled by numba on first use and cached on disk (``cache=True``: next to the
 sources in ``__pycache__``, or in ``NUMBA_CACHE_DIR``); a process that finds the cache loads
