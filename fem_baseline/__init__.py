@@ -18,7 +18,7 @@ Plain function API (used by the verification suite):
 
 from importlib import import_module
 
-# PEP 562 lazy exports: ``import fem_baseline.options`` (the scene does) must not pull scikit-fem
+# PEP 562 lazy exports: ``import fem_baseline`` alone must not pull scikit-fem
 _EXPORTS = {
     "mesh_profile": "fem_baseline.mesh",
     "mesh_rectangle": "fem_baseline.mesh",

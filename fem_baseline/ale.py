@@ -32,7 +32,7 @@ from scipy.spatial import cKDTree
 from skfem import Basis, ElementTriP1, MeshTri, asm
 from skfem.models.poisson import laplace
 
-from fem_baseline.options import SMOOTHINGS
+from nem.choices import SMOOTHINGS
 
 __all__ = ["SMOOTHINGS", "boundary_vertices", "mesh_velocity", "move_mesh", "interpolate_p1"]
 

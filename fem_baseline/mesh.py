@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 from skfem import MeshTri
 
-from fem_baseline.options import MESH_KINDS
+from nem.choices import MESH_KINDS
 from nem.geometry.boundary import nearest_distances, on_line, plate_and_axis
 from nem.geometry.delaunay import oriented, triangulate
 from nem.layout import initial_nodes

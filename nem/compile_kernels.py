@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 
-from nem.geometry import alpha_shape
+from nem.geometry.alpha_shape import alpha_shape
 from nem.interp import laplace, sibson
 from nem.solver.assembly import viscous_matrix
 from nem.solver.integration import scni_rule

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from nem.geometry import alpha_shape
+from nem.geometry.alpha_shape import alpha_shape
 from nem.physics import constitutive
 from nem.solver.assembly import viscous_matrix
 from nem.solver.problem import NemMethod, integration_rule

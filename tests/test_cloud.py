@@ -5,8 +5,7 @@ import sys
 import numpy as np
 import pytest
 
-from nem.geometry import alpha_shape
-from nem.geometry.alpha_shape import ON_AXIS, ON_FREE, ON_PLATE
+from nem.geometry.alpha_shape import ON_AXIS, ON_FREE, ON_PLATE, alpha_shape
 from nem.geometry.boundary import plate_and_axis
 from nem.geometry.delaunay import circumcircles, oriented, triangle_volumes, triangulate
 from nem.layout import initial_nodes

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from nem.geometry import alpha_shape
+from nem.geometry.alpha_shape import alpha_shape
 from nem.scene import load_scene
 from nem.solver import cloud_edits
 from nem.solver.contact import CONTACT_LAND_SPACINGS, contact_line_landings

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from nem.errors import InputError
-from nem.geometry import alpha_shape
+from nem.geometry.alpha_shape import alpha_shape
 from nem.interp import laplace, sibson
 
 RNG = np.random.default_rng(11)

@@ -12,10 +12,10 @@ from nem.geometry import (
     ON_FREE,
     ON_PLATE,
     PLATE,
-    alpha_shape,
     nodal_spacing,
     triangulate,
 )
+from nem.geometry.alpha_shape import alpha_shape
 from nem.geometry.delaunay import (
     area_average_to_nodes,
     flat,

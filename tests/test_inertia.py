@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import scipy.sparse.linalg as spla
 
-from nem.geometry import alpha_shape
+from nem.geometry.alpha_shape import alpha_shape
 from nem.layout import initial_nodes
 from nem.scene import load_scene
 from nem.solver import inertia

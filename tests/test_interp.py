@@ -6,7 +6,7 @@ from nn_reference import laplace_reference, sibson_reference
 from scipy.spatial import Delaunay, cKDTree
 
 from nem.errors import InputError
-from nem.geometry import alpha_shape
+from nem.geometry.alpha_shape import alpha_shape
 from nem.interp import ShapeFunctions, laplace, sibson
 
 FAMILIES = [sibson, laplace]

@@ -14,7 +14,7 @@ from nn_reference import laplace_reference, sibson_reference
 from scipy.spatial import cKDTree
 
 from nem.errors import InputError
-from nem.geometry import alpha_shape
+from nem.geometry.alpha_shape import alpha_shape
 from nem.interp import laplace, sibson
 from nem.interp._error_free import two_prod, two_sum
 from nem.interp._walk import LOCATE_TOL

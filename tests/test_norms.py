@@ -10,7 +10,7 @@ from skfem import Basis
 from fem_baseline import PAIRS, mesh_rectangle
 from fem_baseline.stokes import StokesSolution as FemSolution
 from nem.exact_solutions import ExactSolution, flat_film, linear_patch
-from nem.geometry import alpha_shape
+from nem.geometry.alpha_shape import alpha_shape
 from nem.solver.problem import SHAPE_FUNCTIONS, NemMethod, NodeSolution, integration_rule
 from nem.solver.quadrature import conical_product_rule
 from nem.solver.stokes import StokesSolution as NemSolution

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from nem.geometry import alpha_shape
+from nem.geometry.alpha_shape import alpha_shape
 from nem.geometry.delaunay import signed_areas, triangle_volumes
 from nem.layout import initial_nodes
 from nem.scene import load_scene

@@ -47,7 +47,7 @@ import numpy as np
 import scipy
 from scipy.interpolate import LinearNDInterpolator
 
-from nem.geometry import alpha_shape
+from nem.geometry.alpha_shape import alpha_shape
 from nem.interp import laplace, sibson
 from nem.solver.integration import scni_rule
 

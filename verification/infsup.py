@@ -34,7 +34,7 @@ from skfem import Basis, BilinearForm, InteriorFacetBasis, MeshTri, asm
 
 from fem_baseline import forms, mesh_rectangle
 from fem_baseline.pairs import get_pair
-from nem.geometry import alpha_shape
+from nem.geometry.alpha_shape import alpha_shape
 from nem.geometry.delaunay import triangle_volumes
 from nem.solver.assembly import viscous_matrix
 from nem.solver.pressure import divergence_matrix, node_pressure_basis

@@ -27,7 +27,7 @@ import time
 
 import numpy as np
 
-from nem.geometry import alpha_shape
+from nem.geometry.alpha_shape import alpha_shape
 from nem.geometry.delaunay import nodal_spacing, unique_edges
 from nem.interp import laplace, sibson
 from nem.layout import initial_nodes

@@ -1,26 +1,33 @@
-"""Geometry of the node cloud: Delaunay triangulation, α-shape, boundary classification, volume."""
+"""Geometry of the node cloud: Delaunay triangulation, α-shape, boundary classification, volume.
 
-from nem.geometry.alpha_shape import (
-    AXIS,
-    FREE,
-    ON_AXIS,
-    ON_FREE,
-    ON_PLATE,
-    PLATE,
-    AlphaShape,
-    alpha_shape,
-)
-from nem.geometry.delaunay import nodal_spacing, triangulate
+The names below load their module on first use (PEP 562), so ``nem.geometry.delaunay`` (scipy)
+is imported without ``nem.geometry.alpha_shape`` (numba): ``nem check`` lays out a cloud without
+compiling anything (``tests/test_layers.py``). The α-shape itself is
+``nem.geometry.alpha_shape.alpha_shape`` (its module's name would shadow a lazy function).
+"""
 
-__all__ = [
-    "AXIS",
-    "FREE",
-    "ON_AXIS",
-    "ON_FREE",
-    "ON_PLATE",
-    "PLATE",
-    "AlphaShape",
-    "alpha_shape",
-    "nodal_spacing",
-    "triangulate",
-]
+from importlib import import_module
+
+_EXPORTS = {
+    "AXIS": "nem.geometry.alpha_shape",
+    "FREE": "nem.geometry.alpha_shape",
+    "ON_AXIS": "nem.geometry.alpha_shape",
+    "ON_FREE": "nem.geometry.alpha_shape",
+    "ON_PLATE": "nem.geometry.alpha_shape",
+    "PLATE": "nem.geometry.alpha_shape",
+    "AlphaShape": "nem.geometry.alpha_shape",
+    "nodal_spacing": "nem.geometry.delaunay",
+    "triangulate": "nem.geometry.delaunay",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        return getattr(import_module(_EXPORTS[name]), name)
+    raise AttributeError(f"module 'nem.geometry' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_EXPORTS])

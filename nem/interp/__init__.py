@@ -15,11 +15,9 @@ The work is done by numba kernels, compiled on first use and cached on disk
 ``numba.set_num_threads`` sets how many threads a call splits its points over.
 """
 
+from nem.choices import INTERPOLANTS
 from nem.interp.laplace import laplace
 from nem.interp.shape_functions import ShapeFunctions
 from nem.interp.sibson import sibson
-
-#: The natural-neighbour families offered (``[nem] interpolant`` of a scene).
-INTERPOLANTS: tuple[str, ...] = ("sibson", "laplace")
 
 __all__ = ["INTERPOLANTS", "ShapeFunctions", "laplace", "sibson"]

@@ -50,11 +50,11 @@ import numpy as np
 import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
+from nem.choices import LINEAR_METHODS
 from nem.linalg.amg import VelocityAMG, block_triangular
 from nem.linalg.direct import DIRECT_RESIDUAL_TOL, direct_solve
 from nem.linalg.system import SCHUR_SCALE, SaddlePoint, SingularSystem, relative_residual
 
-LINEAR_METHODS = ("auto", "direct", "krylov")
 # The keys of a solve record the steppers copy into every step of summary.json.
 LINEAR_RECORD = ("linear_method", "linear_iterations", "linear_residual", "linear_fallback")
 # The record of a state that took no solve (the initial velocity of an inertial run).

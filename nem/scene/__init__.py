@@ -30,7 +30,7 @@ Sections and fields (``*`` = required; defaults otherwise)
 ``[nem]``
     ``interpolant`` ``"sibson"`` | ``"laplace"`` (default ``"sibson"``); ``integration``
     ``"sscni"`` (SCNI on sub-cells, default) | ``"scni"`` (one cell per node) | ``"gauss"``
-    (``nem.solver.integration.INTEGRATIONS``); ``gauss_order`` one of the degrees of
+    (``nem.choices.INTEGRATIONS``); ``gauss_order`` one of the degrees of
     ``nem.solver.quadrature.TRIANGLE_DEGREES`` (1, 2, 4, 5; default 2); ``pressure``
     ``"node"`` | ``"triangle"`` (default ``"node"``); ``pressure_jump`` >= 0, δ of the
     pressure-jump stabilisation (default 0.01, node pressure only); ``alpha`` > 0, α-shape
@@ -38,7 +38,7 @@ Sections and fields (``*`` = required; defaults otherwise)
     ``split_length`` >= 0: a material edge stretched beyond this multiple of the spacing gets a
     new node at its midpoint (default 1.6; 0 never inserts); ``remove_length`` in [0, 0.8]: of
     two nodes closer than this multiple of the spacing one is removed (default 0: never; must be
-    < split_length / 2); ``spacing`` ``"initial"`` | ``"local"`` (``nem.solver.cloud.SPACINGS``):
+    < split_length / 2); ``spacing`` ``"initial"`` | ``"local"`` (``nem.choices.SPACINGS``):
     what α, split_length and remove_length are measured against, the initial spacing (default)
     or each node's local target spacing (s_r, s_z) that follows a thinning film;
     ``carried_region`` bool (default false; needs ``spacing = "local"``): a triangle with a
@@ -67,12 +67,12 @@ Sections and fields (``*`` = required; defaults otherwise)
     ``enabled`` bool, ρ Dv/Dt in the momentum equation (default false: Stokes flow; refused with
     ``fluid.omega`` > 0, whose rotating frame would need Coriolis and v_θ); ``scheme``
     ``"bdf2"`` | ``"euler"`` (backward Euler), default ``"bdf2"``; ``mass`` ``"consistent"`` |
-    ``"lumped"``, default ``"consistent"`` (``nem.solver.inertia.SCHEMES``, ``MASSES``).
+    ``"lumped"``, default ``"consistent"`` (``nem.choices.INERTIA_SCHEMES``, ``MASSES``).
 ``[initial]``
     ``velocity_z`` [m/s], the uniform initial velocity v = (0, velocity_z) of an inertial run
     (default 0; must be 0 without inertia).
 ``[solver]``
-    ``linear`` in ``nem.linalg.LINEAR_METHODS``: ``"auto"`` (default: SuperLU below
+    ``linear`` in ``nem.choices.LINEAR_METHODS``: ``"auto"`` (default: SuperLU below
     ``nem.linalg.AUTO_KRYLOV_UNKNOWNS`` unknowns, block-preconditioned GMRES from there on),
     ``"direct"`` or ``"krylov"``; NEM and every FEM pair solve through it.
 ``[output]``
@@ -85,12 +85,12 @@ Booleans are never accepted where numbers are expected, integers are accepted fo
 NaN and infinities are refused everywhere. Every set of choices is the implementing module's own
 list (``nem.scene.schema.choice_fields()`` lists them all).
 
-The package: ``rules`` (the validator kit), ``schema`` (the sections), ``loading`` (TOML and
-mappings → Scene, overrides).
+The package: ``rules`` (the validator kit), ``schema`` (the sections), ``scene`` (the
+:class:`Scene`, its cross-section checks, TOML and mappings → Scene, overrides).
 """
 
-from nem.scene.loading import allowed_keys, apply_overrides, load_scene, parse_scene
 from nem.scene.rules import SceneError
+from nem.scene.scene import Scene, allowed_keys, apply_overrides, load_scene, parse_scene
 from nem.scene.schema import (
     RPM,
     SECTIONS,
@@ -101,7 +101,6 @@ from nem.scene.schema import (
     InitialState,
     NemOptions,
     OutputOptions,
-    Scene,
     SolverOptions,
     Suspension,
     TimeOptions,

@@ -10,36 +10,35 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
 
-from fem_baseline.options import MESH_KINDS, SMOOTHINGS
-from nem.interp import INTERPOLANTS
-from nem.linalg import LINEAR_METHODS
+from nem.choices import (
+    INERTIA_SCHEMES,
+    INTEGRATIONS,
+    INTERPOLANTS,
+    LINEAR_METHODS,
+    MASSES,
+    MESH_KINDS,
+    PRESSURES,
+    SMOOTHINGS,
+    SPACINGS,
+)
 from nem.physics.closures import CLOSURES
 from nem.physics.orientation import METHODS as ORIENTATION_METHODS
-from nem.physics.orientation import check_method, default_method, k_from_aspect_ratio
+from nem.physics.orientation import k_from_aspect_ratio
 from nem.scene.rules import (
     Choice,
     Flag,
-    Instance,
     Integer,
     Number,
     SceneError,
     Section,
-    Text,
     check,
     rule_field,
-    show,
 )
-from nem.solver.cloud import SPACINGS
-from nem.solver.inertia import MASSES
-from nem.solver.inertia import SCHEMES as INERTIA_SCHEMES
-from nem.solver.integration import INTEGRATIONS
-from nem.solver.pressure import PRESSURES
 from nem.solver.quadrature import TRIANGLE_DEGREES
 from nem.solver.timestep import (
     DT_MIN_FRACTION,
@@ -397,110 +396,6 @@ SECTIONS: dict[str, type[Section]] = {
     "solver": SolverOptions,
 }
 REQUIRED = ("fluid", "suspension", "geometry", "time")
-NAME = Text(r"[A-Za-z0-9_.-]+", "a non-empty string of letters, digits, '_', '.', '-'")
-
-
-@dataclass(frozen=True)
-class Scene(Section):
-    """A validated scene; ``dataclasses.replace`` re-validates, so does :meth:`with_overrides`."""
-
-    name: str = rule_field(NAME)
-    description: str = rule_field(Text())
-    fluid: Fluid = rule_field(Instance(Fluid))
-    suspension: Suspension = rule_field(Instance(Suspension))
-    geometry: Geometry = rule_field(Instance(Geometry))
-    nem: NemOptions = rule_field(Instance(NemOptions))
-    fem: FemOptions = rule_field(Instance(FemOptions))
-    time: TimeOptions = rule_field(Instance(TimeOptions))
-    inertia: InertiaOptions = rule_field(Instance(InertiaOptions))
-    initial: InitialState = rule_field(Instance(InitialState))
-    output: OutputOptions = rule_field(Instance(OutputOptions))
-    solver: SolverOptions = rule_field(Instance(SolverOptions))
-
-    def _check_orientation_method(self) -> None:
-        """The orientation integrator must suit the closure: "exact" linearises the quadratic
-        closure only; an unset one takes the closure's default."""
-        closure, method = self.suspension.closure, self.time.orientation_method
-        if method is None:
-            time = dataclasses.replace(self.time, orientation_method=default_method(closure))
-            object.__setattr__(self, "time", time)
-            return
-        try:
-            check_method(method, closure)
-        except ValueError as exc:
-            raise SceneError(
-                f"time.orientation_method = {show(method)} is not allowed with suspension.closure"
-                f" = {show(closure)}: {exc}",
-                field="time.orientation_method",
-            ) from None
-
-    def _check_volume_correction(self) -> None:
-        """The correction keeps the fluid's volume: only where no fluid crosses the boundary."""
-        if self.time.volume_correction and self.geometry.lateral != "free":
-            raise SceneError(
-                "time.volume_correction = true is not allowed with geometry.lateral = "
-                f"{show(self.geometry.lateral)}: fluid crosses the lateral boundary, so its volume "
-                'is not conserved; set geometry.lateral = "free" or time.volume_correction = false',
-                field="time.volume_correction",
-            )
-
-    def _check_inertia(self) -> None:
-        """Inertia needs a non-rotating frame; an initial velocity or a gap needs inertia."""
-        inertial = self.inertia.enabled
-        if inertial and self.fluid.omega > 0.0:
-            raise SceneError(
-                "inertia.enabled = true is not allowed with fluid.omega > 0: in the rotating "
-                "frame inertia brings the Coriolis force and the swirl velocity v_θ, which this "
-                "(v_r, v_z) model does not carry; set fluid.omega = 0 or inertia.enabled = false",
-                field="inertia.enabled",
-            )
-        if not inertial and self.initial.velocity_z != 0.0:
-            raise SceneError(
-                f"initial.velocity_z = {self.initial.velocity_z!r} is not allowed: a Stokes run "
-                "(inertia.enabled = false) has no initial velocity; it must be 0",
-                field="initial.velocity_z",
-            )
-        g = self.geometry
-        if not inertial and g.shape == "sphere" and g.gap > 0.0:
-            raise SceneError(
-                f"geometry.gap = {g.gap!r} is not allowed without inertia: a Stokes drop off the "
-                "plate is free to translate (a singular system); set inertia.enabled = true or "
-                "geometry.gap = 0",
-                field="geometry.gap",
-            )
-
-    def _check_output_interval(self) -> None:
-        """An adaptive run's steps land on the output times: a shorter interval than the
-        smallest step would stop it at its first output."""
-        interval, time = self.output.interval, self.time
-        if time.adaptive and interval is not None and interval < time.smallest_step:
-            raise SceneError(
-                f"output.interval = {interval!r} is not allowed: an adaptive run lands a step on "
-                f"every output time, so it must be >= the smallest step time.dt_min = "
-                f"{time.smallest_step:g} [s]",
-                field="output.interval",
-            )
-
-    def _cross_check(self) -> None:
-        self._check_output_interval()
-        self._check_orientation_method()
-        self._check_inertia()
-        self._check_volume_correction()
-
-    def to_dict(self) -> dict[str, Any]:
-        """The resolved scene, JSON-able, SI (omega in rad/s, k not aspect_ratio)."""
-        return dataclasses.asdict(self)
-
-    def with_overrides(self, overrides: Mapping[str, Any]) -> Scene:
-        """A re-validated variant; keys are dotted (``"time.steps"``), None removes a key.
-
-        Setting ``fluid.omega_rpm`` replaces ``fluid.omega`` and ``suspension.aspect_ratio``
-        replaces ``suspension.k`` (and the other way round).
-        """
-        from nem.scene.loading import apply_overrides, parse_scene
-
-        data = apply_overrides(self.to_dict(), overrides)
-        return parse_scene(data, source=f"{self.name} (with overrides)")
 
 
 def choice_fields() -> dict[str, tuple]:

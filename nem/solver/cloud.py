@@ -33,13 +33,12 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
+from nem.choices import SPACINGS
 from nem.geometry.alpha_shape import FREE, ON_AXIS, ON_FREE, ON_PLATE, AlphaShape
 from nem.geometry.delaunay import signed_areas, unique_edges
 
 __all__ = ["ON_AXIS", "ON_FREE", "ON_LATERAL", "ON_PLATE", "SPACINGS", "SpacingRule"]
 
-#: What α, insertion and removal are measured against (``nem.spacing``).
-SPACINGS = ("local", "initial")
 #: The target field needs at most this many times the initial node count (the radial spacing
 #: grows instead). The cloud holds about twice as many nodes as target cells (its spacing sits
 #: between remove_length and split_length): a 300-node drop had 3.3× its nodes at t = 8 s with

@@ -15,8 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from nem.errors import BlowUp, InputError
-from nem.geometry import alpha_shape
-from nem.geometry.alpha_shape import AlphaShape
+from nem.geometry.alpha_shape import AlphaShape, alpha_shape
 from nem.interp import sibson
 from nem.solver import cloud
 from nem.solver.contact import CROWD_SPACINGS, contact_line_landings

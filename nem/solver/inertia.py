@@ -29,12 +29,12 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
+from nem.choices import INERTIA_SCHEMES as SCHEMES
+from nem.choices import MASSES
 from nem.solver.integration import IntegrationRule
 
-#: Time integrators of ρ Dv/Dt (``[inertia] scheme``): BDF2 (second order), backward Euler.
-SCHEMES: tuple[str, ...] = ("bdf2", "euler")
-#: Mass matrices (``[inertia] mass``): consistent on the source sub-rule, or its row sums.
-MASSES: tuple[str, ...] = ("consistent", "lumped")
+# SCHEMES (``[inertia] scheme``): BDF2 (second order), backward Euler. MASSES (``[inertia]
+# mass``): consistent on the source sub-rule, or its row sums.
 
 
 @dataclass(frozen=True)

@@ -176,9 +176,8 @@ def _area(p: NDArray, q: NDArray, s: NDArray) -> NDArray:
 
 
 SCNI_CELLS = ("node", "piece")
-#: Integration schemes of the weak form (``[nem] integration``; dispatched by
-#: ``nem.solver.problem.integration_rule``): SCNI on sub-cells, on node cells, Gauss on triangles.
-INTEGRATIONS: tuple[str, ...] = ("sscni", "scni", "gauss")
+# INTEGRATIONS (``[nem] integration``; dispatched by ``nem.solver.problem.integration_rule``):
+# SCNI on sub-cells, on node cells, Gauss on triangles.
 
 
 def scni_rule(

@@ -12,12 +12,11 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from nem.choices import PRESSURES
 from nem.geometry.delaunay import area_average_to_nodes, half_edges, unique_edges
 from nem.solver.assembly import divergence_operator
 from nem.solver.integration import IntegrationRule, ShapeFunction
 from nem.solver.quadrature import segment_rule
-
-PRESSURES = ("node", "triangle")
 
 
 def divergence_matrix(kind: str, rule: IntegrationRule, domain, shape: ShapeFunction):

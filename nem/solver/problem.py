@@ -16,9 +16,10 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import NDArray
 
-from nem.geometry import alpha_shape
+from nem.choices import INTEGRATIONS
+from nem.geometry.alpha_shape import alpha_shape
 from nem.interp import laplace, sibson
-from nem.solver.integration import INTEGRATIONS, IntegrationRule, gauss_rule, scni_rule
+from nem.solver.integration import IntegrationRule, gauss_rule, scni_rule
 from nem.solver.pressure import natural_neighbour_mean
 from nem.solver.stokes import StokesSolution, solve_stokes, traction_vector
 

@@ -8,7 +8,7 @@ import time
 import numpy as np
 
 from fem_baseline import mesh_quality, mesh_rectangle
-from nem.geometry import alpha_shape
+from nem.geometry.alpha_shape import alpha_shape
 from verification.methods import FEM_METHODS, solve
 from verification.study_distortion.problem import PROBLEM, H, R
 

@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 from scipy import special
 
 from nem import exact_solutions as exact
-from nem.geometry import alpha_shape
+from nem.geometry.alpha_shape import alpha_shape
 from nem.geometry.boundary import nearest_distances, on_line, plate_and_axis
 from nem.geometry.delaunay import nodal_spacing
 from nem.layout import initial_nodes

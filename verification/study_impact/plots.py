@@ -8,7 +8,8 @@ from pathlib import Path
 import numpy as np
 
 from nem.errors import InputError
-from nem.geometry import ON_FREE, alpha_shape
+from nem.geometry import ON_FREE
+from nem.geometry.alpha_shape import alpha_shape
 from nem.geometry.delaunay import unique_edges
 from verification.study_paper_figures import series_files
 

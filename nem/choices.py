@@ -1,0 +1,30 @@
+"""The fixed sets of choices a scene names, in a module that imports nothing.
+
+The scene validates its fields against these tuples (``nem.scene.schema``) and the modules that
+implement them dispatch on the same ones (named beside each), so a new option is added here and
+where it is implemented. They live apart from those modules so that reading or checking a scene
+imports neither numba nor scikit-fem (``tests/test_layers.py``). Choices whose implementing
+module is itself light stay there: closures (``nem.physics.closures.CLOSURES``), orientation
+integrators (``nem.physics.orientation.METHODS``), quadrature degrees
+(``nem.solver.quadrature.TRIANGLE_DEGREES``).
+"""
+
+#: Natural-neighbour interpolants (``nem.interp``).
+INTERPOLANTS: tuple[str, ...] = ("sibson", "laplace")
+#: Integration rules of the weak form (``nem.solver.integration``).
+INTEGRATIONS: tuple[str, ...] = ("sscni", "scni", "gauss")
+#: Pressure spaces of NEM (``nem.solver.pressure``).
+PRESSURES: tuple[str, ...] = ("node", "triangle")
+#: What α and the edit lengths are measured against (``nem.solver.cloud``).
+SPACINGS: tuple[str, ...] = ("local", "initial")
+#: Time integrators of ρ Dv/Dt (``nem.solver.inertia``).
+INERTIA_SCHEMES: tuple[str, ...] = ("bdf2", "euler")
+#: Mass matrices of the inertia term (``nem.solver.inertia``).
+MASSES: tuple[str, ...] = ("consistent", "lumped")
+#: Linear-solver paths (``nem.linalg.solver``).
+LINEAR_METHODS: tuple[str, ...] = ("auto", "direct", "krylov")
+#: Triangulations of the initial FEM domain: one diagonal per quad, or both
+#: (``fem_baseline.mesh``).
+MESH_KINDS: tuple[str, ...] = ("structured", "criss-cross")
+#: Extensions of the FEM boundary motion to the interior (``fem_baseline.ale``).
+SMOOTHINGS: tuple[str, ...] = ("laplacian", "harmonic")
