@@ -104,21 +104,21 @@ def _check(args: argparse.Namespace) -> int:
 
 def _run(args: argparse.Namespace) -> int:
     scene = _load(args)
-    from nem.driver import run  # the solvers are imported only when a run is asked for
-    from nem.registry import make_stepper
+    from nem.api import run  # the solvers are imported only when a run is asked for
 
     out_dir = Path(args.out) if args.out else Path("out") / f"{scene.name}-{args.solver}"
-    stepper = make_stepper(scene, args.solver)
     try:
-        result = run(scene, stepper, out_dir, progress=not args.no_progress)
+        result = run(scene, args.solver, out_dir, progress=not args.no_progress)
     except BlowUp as error:
         print(
             f"nem run: the run blew up: {error.reason} (steps so far in {out_dir})", file=sys.stderr
         )
         return EXIT_BLOWUP
-    if getattr(result, "status", "ok") != "ok":
-        reason = getattr(result, "reason", None)
-        print(f"nem run: the run blew up: {reason} (steps so far in {out_dir})", file=sys.stderr)
+    if result.status != "ok":
+        print(
+            f"nem run: the run blew up: {result.reason} (steps so far in {out_dir})",
+            file=sys.stderr,
+        )
         return EXIT_BLOWUP
     print(f"nem run: {scene.name} with {args.solver} written to {out_dir}")
     return EXIT_OK

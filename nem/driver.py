@@ -63,13 +63,15 @@ class Stepper(Protocol):
 
 @dataclass(frozen=True)
 class RunResult:
-    """Outcome of a run: ``status`` is "ok" or "failed"; ``records`` holds one dict per step."""
+    """Outcome of a run: ``status`` is "ok" or "failed"; ``records`` holds one dict per step;
+    ``last`` is the snapshot of the last recorded step (None if not even step 0 was)."""
 
     status: str
     reason: str | None
     steps_done: int
     records: list[dict]
     out_dir: Path | None
+    last: Snapshot | None = None
 
 
 class Schedule:
@@ -184,6 +186,7 @@ def run(
     schedule = Schedule(scene.time, scene.output)
     bar = Progress(schedule.steps, schedule.end, enabled=progress)
     records: list[dict] = []
+    last = None
     status, reason, step, t = "ok", None, 0, 0.0
     taken, rejected, previous = TimeStep(0.0, "start"), [], None
     current = 0  # the step being computed, for the reason of a failure
@@ -204,9 +207,10 @@ def run(
             }
             _check_finite(record)
             records.append(record)
+            last = replace(snap, record=record)
             due = schedule.writes(step, t) or step == 0  # the output clock moves in any case
             if writer is not None and due:
-                writer.write_step(step, t, replace(snap, record=record))
+                writer.write_step(step, t, last)
             bar.update(step, t, record.get("volume", math.nan), record["wall_s"], taken)
             if schedule.done(step, t):
                 break
@@ -228,4 +232,5 @@ def run(
         if writer is not None:
             writer.finish(status, reason)
     steps_done = records[-1]["step"] if records else -1
-    return RunResult(status, reason, steps_done, records, Path(out_dir) if out_dir else None)
+    out = Path(out_dir) if out_dir else None
+    return RunResult(status, reason, steps_done, records, out, last)

@@ -129,9 +129,14 @@ def _write_text(path: Path, text: str) -> None:
     atomic_write(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
 
 
-def _write_vtu(path: Path, snapshot: Snapshot) -> None:
+def snapshot_mesh(snapshot: Snapshot) -> meshio.Mesh:
+    """The snapshot as the mesh its VTU holds: points (r, z, 0), the triangles, point data."""
     points = np.column_stack([snapshot.points, np.zeros(len(snapshot.points))])
-    mesh = meshio.Mesh(points, [("triangle", snapshot.triangles)], point_data=snapshot.point_data)
+    return meshio.Mesh(points, [("triangle", snapshot.triangles)], point_data=snapshot.point_data)
+
+
+def _write_vtu(path: Path, snapshot: Snapshot) -> None:
+    mesh = snapshot_mesh(snapshot)
     atomic_write(path, lambda tmp: meshio.write(tmp, mesh, file_format="vtu"))
 
 

@@ -5,7 +5,7 @@ import subprocess
 import sys
 import tomllib
 import types
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import pytest
@@ -65,6 +65,9 @@ def test_check_missing_file_exits_2(tmp_path, capsys):
 class FakeResult:
     status: str
     reason: str | None
+    records: list = field(default_factory=list)
+    out_dir: Path | None = None
+    last: None = None
 
 
 @pytest.fixture

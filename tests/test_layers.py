@@ -34,6 +34,7 @@ def _loaded_after(code: str) -> list[str]:
         "import nem",
         "from nem.scene import load_scene; load_scene('scenes/paper_drop.toml')",
         "from nem.cli import main; assert main(['check', 'scenes/paper_drop.toml']) == 0",
+        "import nem; nem.load_scene('scenes/paper_drop.toml', overrides={'suspension.Np': 0})",
     ],
 )
 def test_reading_a_scene_imports_neither_numba_nor_scikit_fem(code):
