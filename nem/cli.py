@@ -218,9 +218,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.handler(args)
-    except InputError as error:
-        print(f"nem {args.command}: {error}", file=sys.stderr)
-        return EXIT_INPUT
-    except OSError as error:
-        print(f"nem {args.command}: {error}", file=sys.stderr)
+    except (InputError, OSError) as error:  # every line of a scene's refusals names the command
+        lines = str(error).splitlines() or [""]
+        print("\n".join(f"nem {args.command}: {line}" for line in lines), file=sys.stderr)
         return EXIT_INPUT

@@ -1,9 +1,13 @@
 """Scene files: TOML → validated, frozen dataclasses in SI units.
 
 A scene is refused before anything runs if any field is missing, unknown, of the wrong type or
-out of range; the :class:`SceneError` names the field, the value and what is allowed::
+out of range; the one :class:`SceneError` lists every such field, a line each naming the field,
+the value and what is allowed::
 
     scene paper_drop.toml: fluid.viscosity = -1.0 is not allowed: must be > 0 [Pa s]
+    scene paper_drop.toml: time.dt = 0 is not allowed: must be > 0 [s]
+
+(a section's cross-field checks run once its fields are valid: the first one refused is listed).
 
 Sections and fields (``*`` = required; defaults otherwise)
 

@@ -3,7 +3,8 @@
 A rule is a callable ``rule(value) -> normalised value`` that raises :class:`Refused` with what is
 allowed; :func:`check` turns that into a :class:`SceneError` naming the field and the value. A
 section is a frozen dataclass whose fields carry their rule (:func:`rule_field`); :class:`Section`
-applies them in ``__post_init__``, then the section's cross-field checks.
+applies them in ``__post_init__`` (every refused field in one error), then the section's
+cross-field checks.
 
 Booleans are never accepted where numbers are expected, integers are accepted for real numbers,
 NaN and infinities are refused everywhere.
@@ -16,7 +17,7 @@ import json
 import math
 import numbers
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
@@ -26,17 +27,49 @@ from nem.errors import InputError
 
 
 class SceneError(InputError):
-    """A scene that cannot be used; ``field`` is the dotted field name (or None)."""
+    """A scene that cannot be used; ``field`` is the dotted field name (or None).
 
-    def __init__(self, detail: str, *, field: str | None = None, source: str = "<scene>"):
-        super().__init__(f"scene {source}: {detail}")
+    One error may carry several problems (``problems``: (detail, field) pairs, the first being
+    ``detail`` and ``field``): its message has one line per problem, each
+    ``scene SOURCE: DETAIL`` as a single problem's (:meth:`combine`).
+    """
+
+    def __init__(
+        self,
+        detail: str,
+        *,
+        field: str | None = None,
+        source: str = "<scene>",
+        problems: Sequence[tuple[str, str | None]] = (),
+    ):
+        self.problems = tuple(problems) or ((detail, field),)
+        super().__init__("\n".join(f"scene {source}: {text}" for text, _ in self.problems))
         self.detail = detail
         self.field = field
         self.source = source
 
+    @property
+    def details(self) -> list[str]:
+        """What is wrong, one line per problem."""
+        return [text for text, _ in self.problems]
+
+    @property
+    def fields(self) -> list[str | None]:
+        """The field of each problem."""
+        return [where for _, where in self.problems]
+
+    @classmethod
+    def combine(cls, errors: Sequence[SceneError]) -> SceneError:
+        """One error listing every problem of ``errors`` (in order; the first names the source)."""
+        if len(errors) == 1:
+            return errors[0]
+        problems = [problem for error in errors for problem in error.problems]
+        detail, field = problems[0]
+        return cls(detail, field=field, source=errors[0].source, problems=problems)
+
     def with_source(self, source: str) -> SceneError:
         """The same error, reported against ``source``."""
-        return SceneError(self.detail, field=self.field, source=source)
+        return SceneError(self.detail, field=self.field, source=source, problems=self.problems)
 
 
 class Refused(Exception):
@@ -204,11 +237,18 @@ class Section:
     INPUT_ONLY: ClassVar[tuple[str, ...]] = ()
 
     def __post_init__(self) -> None:
+        """Every field's rule (all refusals in one error), then the cross-field checks."""
+        refused = []
         for f in dataclasses.fields(self):
             where = f"{self.SECTION}.{f.name}" if self.SECTION else f.name
-            object.__setattr__(
-                self, f.name, check(f.metadata["rule"], getattr(self, f.name), where)
-            )
+            try:
+                value = check(f.metadata["rule"], getattr(self, f.name), where)
+            except SceneError as error:
+                refused.append(error)
+                continue
+            object.__setattr__(self, f.name, value)
+        if refused:
+            raise SceneError.combine(refused)
         self._cross_check()
 
     def _cross_check(self) -> None:

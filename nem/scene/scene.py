@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from nem.physics.orientation import check_method, default_method
-from nem.scene.rules import Instance, SceneError, Section, Text, rule_field, show
+from nem.scene.rules import Instance, SceneError, Section, Text, check, rule_field, show
 from nem.scene.schema import (
     REQUIRED,
     SECTIONS,
@@ -175,49 +175,77 @@ def apply_overrides(data: dict[str, Any], overrides: Mapping[str, Any]) -> dict[
     return data
 
 
+def _fields_refused(cls: type[Section], values: dict[str, Any], name: str) -> list[SceneError]:
+    """The refusals of the fields given in ``values``, each judged by its own rule."""
+    refused = []
+    for f in dataclasses.fields(cls):
+        if f.name in values:
+            try:
+                check(f.metadata["rule"], values[f.name], f"{name}.{f.name}" if name else f.name)
+            except SceneError as error:
+                refused.append(error)
+    return refused
+
+
 def _parse_section(cls: type[Section], raw: Any, name: str) -> Section:
+    """The ``[name]`` table as a section; every unknown, missing or refused field in one error."""
     if not isinstance(raw, Mapping):
         raise SceneError(
             f"{name} = {show(raw)} is not allowed: must be a [{name}] table", field=name
         )
     allowed = allowed_keys(name)
-    for key in raw:
-        if key not in allowed:
-            raise SceneError(
-                f"{name}.{key} is not a known key: allowed keys are {', '.join(allowed)}",
-                field=f"{name}.{key}",
-            )
-    values = cls._resolve({k: v for k, v in raw.items() if v is not None})
+    refused = [
+        SceneError(
+            f"{name}.{key} is not a known key: allowed keys are {', '.join(allowed)}",
+            field=f"{name}.{key}",
+        )
+        for key in raw
+        if key not in allowed
+    ]
+    values = {k: v for k, v in raw.items() if v is not None and k in allowed}
+    try:
+        values = cls._resolve(values)
+    except SceneError as error:
+        refused.append(error)
+    reported = {error.field for error in refused}
     for f in dataclasses.fields(cls):
-        if f.default is dataclasses.MISSING and f.name not in values:
+        where = f"{name}.{f.name}"
+        given_otherwise = _ALTERNATIVE.get(f.name) in raw or where in reported
+        if f.default is dataclasses.MISSING and f.name not in values and not given_otherwise:
             describe = f.metadata["rule"].describe()
-            raise SceneError(
-                f"{name}.{f.name} is missing: required, {describe}", field=f"{name}.{f.name}"
-            )
+            refused.append(SceneError(f"{where} is missing: required, {describe}", field=where))
+    if refused:
+        raise SceneError.combine(refused + _fields_refused(cls, values, name))
     return cls(**values)
 
 
 def _parse(mapping: Any, source: str) -> Scene:
+    """The scene of ``mapping``; the problems of every section in one error."""
     if not isinstance(mapping, Mapping):
         raise SceneError(f"a scene must be a table, got {type(mapping).__name__}")
     allowed = ("name", "description", *SECTIONS)
-    for key in mapping:
-        if key not in allowed:
-            raise SceneError(
-                f"[{key}] is not a known section: allowed are {', '.join(allowed)}", field=key
-            )
-    for key in REQUIRED:
-        if key not in mapping:
-            raise SceneError(f"[{key}] is missing: required section", field=key)
-    sections = {
-        key: _parse_section(cls, mapping.get(key, {}), key) for key, cls in SECTIONS.items()
-    }
+    refused = [
+        SceneError(f"[{key}] is not a known section: allowed are {', '.join(allowed)}", field=key)
+        for key in mapping
+        if key not in allowed
+    ]
+    sections = {}
+    for key, cls in SECTIONS.items():
+        if key not in mapping and key in REQUIRED:
+            refused.append(SceneError(f"[{key}] is missing: required section", field=key))
+            continue
+        try:
+            sections[key] = _parse_section(cls, mapping.get(key, {}), key)
+        except SceneError as error:
+            refused.append(error)
     default_name = Path(source).stem if not source.startswith("<") else "scene"
-    return Scene(
-        name=mapping.get("name", default_name),
-        description=mapping.get("description", ""),
-        **sections,
-    )
+    top = {
+        "name": mapping.get("name", default_name),
+        "description": mapping.get("description", ""),
+    }
+    if refused:
+        raise SceneError.combine(refused + _fields_refused(Scene, top, ""))
+    return Scene(**top, **sections)
 
 
 def parse_scene(mapping: Mapping[str, Any], source: str = "<dict>") -> Scene:

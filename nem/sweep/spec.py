@@ -38,7 +38,7 @@ class SweepError(InputError):
     """A sweep file that cannot be used; the message names the file, the key and the value."""
 
     def __init__(self, source: str | Path, detail: str):
-        super().__init__(f"sweep {source}: {detail}")
+        super().__init__("\n".join(f"sweep {source}: {line}" for line in detail.splitlines()))
 
 
 @dataclass(frozen=True)
@@ -155,7 +155,7 @@ def parse_sweep(data: Mapping[str, Any], source: str | Path) -> Sweep:
     try:
         base = scene.with_overrides(fixed)
     except SceneError as error:
-        raise SweepError(source, f"[set]: {error.detail}") from None
+        raise SweepError(source, "\n".join(f"[set]: {d}" for d in error.details)) from None
     cases = tuple(_cases(base, solvers, grid, source))
     repeated = [i for i, n in Counter(case.case_id for case in cases).items() if n > 1]
     if repeated:
@@ -173,7 +173,8 @@ def _cases(base: Scene, solvers, grid, source: Path):
             scene = base.with_overrides(point).to_dict()
         except SceneError as error:
             case_id = make_case_id(solvers[0], point)
-            raise SweepError(source, f"case {case_id}: {error.detail}") from None
+            detail = "\n".join(f"case {case_id}: {d}" for d in error.details)
+            raise SweepError(source, detail) from None
         for solver in solvers:
             yield Case(make_case_id(solver, point), solver, point, scene, scene_hash(scene, solver))
 
