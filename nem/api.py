@@ -27,7 +27,6 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from nem.scene import Scene
-from nem.scene import load_scene as _load_toml
 
 if TYPE_CHECKING:
     import meshio
@@ -41,8 +40,7 @@ def load_scene(path: str | Path, overrides: Mapping[str, Any] | None = None) -> 
 
     Raises ``nem.scene.SceneError`` naming every bad field, its value and what is allowed.
     """
-    scene = _load_toml(path)
-    return scene.with_overrides(overrides) if overrides else scene
+    return Scene.from_toml(path, overrides)
 
 
 def _column(values: list[Any]) -> np.ndarray:

@@ -17,10 +17,12 @@ SMALL = {"geometry.nodes": 150, "time.steps": 2}
 
 
 def test_load_scene_applies_overrides_and_their_alternatives():
-    scene = nem.load_scene(PAPER, overrides={"suspension.Np": 0, "fluid.omega_rpm": 3000})
+    scene = nem.load_scene(PAPER, overrides={"suspension.Np": 0})
     assert scene.suspension.Np == 0.0
-    assert scene.fluid.omega == pytest.approx(3000 * 2 * math.pi / 60, rel=1e-15)
+    faster = nem.load_scene(PAPER, overrides={"fluid.omega_rpm": 3000})
+    assert faster.fluid.omega == pytest.approx(3000 * 2 * math.pi / 60, rel=1e-15)
     assert nem.load_scene(PAPER) == nem.load_scene(PAPER, overrides={})
+    assert nem.Scene.from_toml(PAPER, {"suspension.Np": 0}) == scene
 
 
 def test_load_scene_refuses_a_bad_override_naming_it():

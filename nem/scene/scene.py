@@ -122,6 +122,12 @@ class Scene(Section):
         self._check_inertia()
         self._check_volume_correction()
 
+    @classmethod
+    def from_toml(cls, path: str | Path, overrides: Mapping[str, Any] | None = None) -> Scene:
+        """Read and validate a TOML scene file, then apply dotted ``"section.field"`` overrides."""
+        scene = load_scene(path)
+        return scene.with_overrides(overrides) if overrides else scene
+
     def to_dict(self) -> dict[str, Any]:
         """The resolved scene, JSON-able, SI (omega in rad/s, k not aspect_ratio)."""
         return dataclasses.asdict(self)
