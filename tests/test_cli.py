@@ -5,7 +5,7 @@ import subprocess
 import sys
 import tomllib
 import types
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import pytest
@@ -65,11 +65,14 @@ def test_check_missing_file_exits_2(tmp_path, capsys):
 class FakeResult:
     status: str
     reason: str | None
+    records: list = field(default_factory=list)
+    out_dir: Path | None = None
+    last: None = None
 
 
 @pytest.fixture
 def fake_solvers(monkeypatch):
-    """Stand-ins for nem.solvers / nem.driver: record calls, return what a test asks for."""
+    """Stand-ins for nem.registry / nem.driver: record calls, return what a test asks for."""
     calls: dict = {"outcome": FakeResult("ok", None)}
 
     def make_stepper(scene, name):
@@ -85,7 +88,7 @@ def fake_solvers(monkeypatch):
         return calls["outcome"]
 
     monkeypatch.setitem(
-        sys.modules, "nem.solvers", types.SimpleNamespace(make_stepper=make_stepper)
+        sys.modules, "nem.registry", types.SimpleNamespace(make_stepper=make_stepper)
     )
     monkeypatch.setitem(sys.modules, "nem.driver", types.SimpleNamespace(run=run))
     return calls
@@ -166,7 +169,7 @@ def test_progress_is_silent_when_not_a_terminal_or_disabled(stream, enabled):
 
 def test_run_set_overrides_the_scene(fake_solvers, tmp_path, monkeypatch):
     seen = {}
-    fake = sys.modules["nem.solvers"]
+    fake = sys.modules["nem.registry"]
 
     def make_stepper(scene, name):
         seen["scene"] = scene

@@ -11,15 +11,13 @@
 - Everywhere else: exact Sibson / Laplace values and closed-form gradients.
 
 The work is done by numba kernels, compiled on first use and cached on disk
-(``python -m nem.kernels`` compiles them ahead of a first run); ``numba.set_num_threads`` sets how
-many threads a call splits its points over.
+(``python -m nem.compile_kernels`` compiles them ahead of a first run);
+``numba.set_num_threads`` sets how many threads a call splits its points over.
 """
 
+from nem.choices import INTERPOLANTS
 from nem.interp.laplace import laplace
 from nem.interp.shape_functions import ShapeFunctions
 from nem.interp.sibson import sibson
-
-#: The natural-neighbour families offered (``[nem] interpolant`` of a scene).
-INTERPOLANTS: tuple[str, ...] = ("sibson", "laplace")
 
 __all__ = ["INTERPOLANTS", "ShapeFunctions", "laplace", "sibson"]

@@ -1,4 +1,4 @@
-"""Compile and cache every numba kernel: ``python -m nem.kernels``.
+"""Compile and cache every numba kernel: ``python -m nem.compile_kernels``.
 
 The kernels are compiled by numba on first use and cached on disk (``cache=True``: next to the
 sources in ``__pycache__``, or in ``NUMBA_CACHE_DIR``); a process that finds the cache loads
@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 
-from nem.geometry import alpha_shape
+from nem.geometry.alpha_shape import alpha_shape
 from nem.interp import laplace, sibson
 from nem.solver.assembly import viscous_matrix
 from nem.solver.integration import scni_rule
