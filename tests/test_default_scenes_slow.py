@@ -23,7 +23,7 @@ import pytest
 
 from nem import driver
 from nem.scene import parse_scene
-from nem.solvers import make_stepper
+from nem.registry import make_stepper
 from verification.study_spin_long import late_slope
 
 pytestmark = pytest.mark.slow
