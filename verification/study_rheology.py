@@ -163,11 +163,11 @@ def run(report) -> None:
             "at γ̇ [1/s]",
             "η_a/η at 60",
             f"… k = {k_scene:.4f}",
-            "η implied by 11.3 [Pa·s]",
-            "rel. to 10.5",
-            "η implied by 10.5 [Pa·s]",
-            "η_a(60) with η = 10 [Pa·s]",
-            "rel. to 10.5",
+            f"η implied by {ETA_MODEL:g} [Pa·s]",
+            f"rel. to {ETA_MEASURED:g}",
+            f"η implied by {ETA_MEASURED:g} [Pa·s]",
+            f"η_a({GAMMA_SEED:g}) with η = {SCENE_ETA:g} [Pa·s]",
+            f"rel. to {ETA_MEASURED:g}",
             "eig(a) range",
             "η_a/η at 1000",
         ],
@@ -210,8 +210,8 @@ def run(report) -> None:
     ax1.set_ylabel("η_a / η")
     ax1.set_title(f"Enhancement, N_p = {NP:g}, D_r = {DR:g} 1/s, k = 1")
     ax1.legend()
-    ax2.plot([GAMMA_SEED], [ETA_MEASURED], "ks", label="seed: measured 10.5 Pa·s")
-    ax2.plot([GAMMA_SEED], [ETA_MODEL], "r^", label="seed: model 11.3 Pa·s")
+    ax2.plot([GAMMA_SEED], [ETA_MEASURED], "ks", label=f"seed: measured {ETA_MEASURED:g} Pa·s")
+    ax2.plot([GAMMA_SEED], [ETA_MODEL], "r^", label=f"seed: model {ETA_MODEL:g} Pa·s")
     ax2.set_xlabel("γ̇ [1/s]")
     ax2.set_ylabel("η_a [Pa·s]")
     ax2.set_title("Apparent viscosity with the scenes' η")
@@ -224,7 +224,8 @@ def run(report) -> None:
 
 def _verdict(rows, seed_error, err_a12, err_eta, fo_err, fo_rates) -> str:
     lines = [
-        f"- The seed's own model error at 60 s⁻¹ is (11.3 − 10.5)/10.5 = {100 * seed_error:.1f} %."
+        f"- The seed's own model error at {GAMMA_SEED:g} s⁻¹ is ({ETA_MODEL:g} − {ETA_MEASURED:g})/"
+        f"{ETA_MEASURED:g} = {100 * seed_error:.1f} %."
     ]
     for r in rows:
         closure, r0, r_peak, g_peak, r60 = r[:5]
@@ -241,12 +242,13 @@ def _verdict(rows, seed_error, err_a12, err_eta, fo_err, fo_rates) -> str:
             )
         heavier = "above" if gap_model > 0 else "below"
         lines.append(
-            f"- **{closure}**: η_a/η {shape}; at 60 s⁻¹ it is {r60:.4f}, so the seed's 11.3 Pa·s "
+            f"- **{closure}**: η_a/η {shape}; at {GAMMA_SEED:g} s⁻¹ it is {r60:.4f}, so the seed's "
+            f"{ETA_MODEL:g} Pa·s "
             f"implies a solvent η = {eta_model:.3g} Pa·s "
             f"({100 * abs(gap_model):.1f} % {heavier} the measured suspension viscosity "
-            "10.5 Pa·s), and matching the measurement needs "
-            f"η = {eta_meas:.3g} Pa·s. With the scenes' η = 10 Pa·s the model gives "
-            f"{scene_eta_a:.3g} Pa·s at 60 s⁻¹ ({100 * scene_gap:+.1f} % vs measured)."
+            f"{ETA_MEASURED:g} Pa·s), and matching the measurement needs "
+            f"η = {eta_meas:.3g} Pa·s. With the scenes' η = {SCENE_ETA:g} Pa·s the model gives "
+            f"{scene_eta_a:.3g} Pa·s at {GAMMA_SEED:g} s⁻¹ ({100 * scene_gap:+.1f} % vs measured)."
         )
     lines.append(_across_closures(rows))
     tol = 1e-10  # both routes solve to round-off; anything above is a disagreement
@@ -273,17 +275,18 @@ def _verdict(rows, seed_error, err_a12, err_eta, fo_err, fo_rates) -> str:
 def _across_closures(rows) -> str:
     """One line: how far apart the closures put η_a(60 s⁻¹) and the solvent η it implies."""
     ratio = {r[0]: r[4] for r in rows}
-    implied = {r[0]: r[8] for r in rows}  # η for which the model gives the measured 10.5 Pa·s
+    implied = {r[0]: r[8] for r in rows}  # η for which the model gives ETA_MEASURED
     shear_thinning = [c for c in ratio if c != "linear"]  # linear: no alignment-driven thinning
     closest = min(ratio, key=lambda c: abs(SCENE_ETA * ratio[c] - ETA_MEASURED))
     lo = min(shear_thinning, key=implied.get)
     hi = max(shear_thinning, key=implied.get)
     apart = 100 * (implied[hi] / implied[lo] - 1)
     return (
-        f"- Across closures at 60 s⁻¹: η_a/η ranges from {min(ratio.values()):.4g} to "
+        f"- Across closures at {GAMMA_SEED:g} s⁻¹: η_a/η ranges from {min(ratio.values()):.4g} to "
         f"{max(ratio.values()):.4g}; leaving out the linear closure (which does not shear-thin), "
-        f"the solvent η that reproduces the measured 10.5 Pa·s ranges from {implied[lo]:.3g} "
+        f"the solvent η that reproduces the measured {ETA_MEASURED:g} Pa·s ranges from "
+        f"{implied[lo]:.3g} "
         f"Pa·s ({lo}) to {implied[hi]:.3g} Pa·s ({hi}), {apart:.1f} % apart. With the scenes' "
-        f"η = 10 Pa·s the closest to the measurement is {closest} "
+        f"η = {SCENE_ETA:g} Pa·s the closest to the measurement is {closest} "
         f"({SCENE_ETA * ratio[closest]:.3g} Pa·s)."
     )

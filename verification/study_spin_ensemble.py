@@ -1,9 +1,9 @@
 """Study: how much of a long run's outcome is round-off. The 60 s drop from jittered clouds.
 
-A single 60 s run of the paper drop repeats to the last digit in one setting, yet the same code
-gave a volume drift of +3.35 % alone and +5.6 % inside a Dask worker: the α-shape at the rolled
-rim judges triangles that sit near α, and which side of α a triangle falls on is decided by
-round-off, so the run's history forks. This study measures that spread. The scene
+A single 60 s run of the paper drop repeats to the last digit in one setting, yet its history
+can fork under a perturbation at round-off level: where the rim rolls onto the plate, whether a
+triangle belongs to the fluid is decided close to a threshold, and round-off decides which side
+it falls on. This study measures that spread. The scene
 (``scenes/paper_drop_60s.toml``) runs ``MEMBERS`` times per N_p on a ``NODES``-node cloud: member
 0 from the scene's own cloud, the others from it with every node off the plate and the axis
 moved by a Gaussian of standard deviation ``JITTER`` × the initial spacing (a perturbation far
@@ -22,7 +22,7 @@ from nem.layout import initial_nodes
 from nem.scene import load_scene
 from verification.study_spin_long import SCENE, VOLUME_LIMIT, LongRun, late_slope, long_run
 
-NODES = 300  # a 60 s run of the 977-node drop takes about 3 min on 2 cores; 300 nodes under 1
+NODES = 300  # coarse enough that 2 × MEMBERS runs to 60 s fit in one verify
 MEMBERS = 5
 JITTER = 1e-9  # of the initial spacing
 

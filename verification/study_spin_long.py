@@ -153,7 +153,7 @@ def sweep(quick: bool) -> list[LongRun]:
     runs = []
     for Np in (0.0, 7.0):
         # a is evolved (and its change per step bounds Δt) where it acts on the flow, N_p > 0: the
-        # Newtonian run skips it (1155 steps to t = 48.7 s with a, 841 to 60 s without)
+        # Newtonian run skips it, and so its steps are not bounded by a flow-free orientation
         scene = base.with_overrides({"suspension.Np": Np, "output.orientation": Np > 0})
         runs.append(long_run(f"NEM, N_p = {Np:g}", f"spin_long.nem.np_{Np:g}", scene, "nem"))
     for solver in fem:
@@ -317,7 +317,7 @@ def plot_runs(report, plt, runs: list[LongRun]) -> None:
     ax3.axhline(NODE_LIMIT, color="k", lw=0.6)
     ax3.set_xlabel("t [s]")
     ax3.set_ylabel("nodes / initial nodes")
-    ax3.set_title("Node count (line: the 3× limit)")
+    ax3.set_title(f"Node count (line: the {NODE_LIMIT:g}× limit)")
     ax3.legend(fontsize=7)
     fig.tight_layout()
     report.plot(fig, "spin_long_history.png", "Long spin: h_axis(t), Δt(t), node count(t)")

@@ -114,7 +114,7 @@ def run(report) -> None:
             + (
                 f", below the target {TARGET:g}."
                 if spread < TARGET
-                else f", not below the target {TARGET:g}: a 'reached 1e-3' on the drop is "
+                else f", not below the target {TARGET:g}: a 'reached {TARGET:g}' on the drop is "
                 "within the reference uncertainty."
             )
             if np.isfinite(spread)
@@ -140,7 +140,9 @@ def run(report) -> None:
             if t is not None:
                 best.append((t, m))
         report.text(f"**{prob}**")
-        report.table(["method", "smallest error", "total wall [s]", "time to 1e-3 [s]"], rows)
+        report.table(
+            ["method", "smallest error", "total wall [s]", f"time to {TARGET:g} [s]"], rows
+        )
         if best:
             t, m = min(best)
             others = sorted(best)[1:]
@@ -184,7 +186,7 @@ def run(report) -> None:
         f"degree {conv.CHECK['degree']}): printed smallest errors and times to {TARGET:g} that "
         "change: " + ("; ".join(moved) if moved else "none") + "."
     )
-    report.text("Which method reaches 1e-3 first:\n" + "\n".join(lines))
+    report.text(f"Which method reaches {TARGET:g} first:\n" + "\n".join(lines))
     report.text(
         "Wall times are measured on a shared 2-core machine while other work runs: read them as "
         "ratios of a few × at best."
@@ -207,6 +209,6 @@ def run(report) -> None:
     report.plot(
         fig,
         "work_precision.png",
-        "Work–precision: relative error against wall time per method (dashed: 1e-3).",
+        f"Work–precision: relative error against wall time per method (dashed: {TARGET:g}).",
     )
     plt.close(fig)

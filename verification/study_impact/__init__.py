@@ -320,7 +320,8 @@ def _reynolds(report, scene, values, impact):
     report.figure("impact.sweep.re_max_finished", max(sweep.reynolds, default=float("nan")))
     report.text(
         f"Fitted exponent over the finished runs, Re = {min(sweep.reynolds):g}–"
-        f"{max(sweep.reynolds):g}: {exponent:.3f} (viscous scaling 0.2){span}.{failures} At the "
+        f"{max(sweep.reynolds):g}: {exponent:.3f} (viscous scaling {SCALING:g}){span}.{failures}"
+        " At the "
         f"scene's resolution ({impact.records[0]['n_nodes']} nodes, with gravity) β_max at "
         f"Re = {impact.reynolds:g} is {impact.beta_max:.3f}."
     )
