@@ -11,12 +11,12 @@ Two paths behind one call, ``LinearSolver.solve``:
 - ``krylov``: GMRES (scipy) with the block lower-triangular preconditioner P = [Â 0; B −Ŝ]:
   Â⁻¹ one smoothed-aggregation AMG V-cycle per velocity component (pyamg), Ŝ = ¼ diag(M_p/η)
   + diag(C), M_p the lumped r-weighted pressure mass each discretisation supplies (Silvester &
-  Wathen 1994; Elman, Silvester & Wathen 2014, ch. 9). Measured against MINRES with the SPD
-  block-diagonal diag(Â, Ŝ) on NEM paper-drop systems (3·10³ and 10⁴ nodes): 35–40 % fewer
-  iterations and 25–35 % less time. A solve that does not reach its tolerance within
-  ``MAX_ITERATIONS`` falls back to the direct path and says so in its record, unless its
-  residual is already at the round-off floor of computing it (``attainable_residual``): a
-  tolerance below that floor (the (h/L)^(k+1) rule at 10⁶ nodes) cannot be certified.
+  Wathen 1994; Elman, Silvester & Wathen 2014, ch. 9); it beat MINRES with the SPD
+  block-diagonal diag(Â, Ŝ) in iterations and time on NEM paper-drop systems. A solve that
+  does not reach its tolerance within ``MAX_ITERATIONS`` falls back to the direct path and
+  says so in its record, unless its residual is already at the round-off floor of computing
+  it (``attainable_residual``): a tolerance below that floor (the (h/L)^(k+1) rule at 10⁶
+  nodes) cannot be certified.
 
 ``auto`` takes the Krylov path from ``AUTO_KRYLOV_UNKNOWNS`` unknowns on (the measured crossover
 of a cold solve, ``verification.bench_nem`` / ``bench_fem``). A ``LinearSolver`` kept across
@@ -120,12 +120,10 @@ def attainable_residual(matrix, x: NDArray, rhs: NDArray) -> float:
     """The smallest relative residual ‖b − Kx‖₂ / ‖b‖₂ that double precision can certify at x:
     ε ‖|K||x| + |b|‖₂ / ‖b‖₂, the size of the rounding of the residual's own evaluation (each
     entry a sum of products; Higham 2002, §3.1, and §12.1 on the residual in iterative
-    refinement; the worst-case factor m, the entries in a row, is left out: on the NEM system the
-    rounding of K x at a random x measured 0.37 of this floor).
-
-    Measured on the paper drop's first solve: ε ‖|K||x|‖ / ‖b‖ = 6.3e-13 at 10⁴ nodes, 6.3e-12
-    at 10⁵, 6.3e-11 at 10⁶, where GMRES stalls at a true residual of 1.4e-11, above the
-    tolerance rule's 1e-11 (``krylov_tolerance``) and below the floor.
+    refinement; the worst-case factor m, the entries in a row, is left out: the rounding of K x
+    on a NEM system stays below this floor, ``tests/test_linalg.py::
+    test_is_the_round_off_floor_above_the_rounding_of_the_residual``). At 10⁶ nodes the floor
+    lies above the tolerance rule's (``krylov_tolerance``), where GMRES stalls.
     """
     size = np.linalg.norm(abs(matrix) @ np.abs(x) + np.abs(rhs))
     norm = max(np.linalg.norm(rhs), np.finfo(float).tiny)
@@ -144,10 +142,10 @@ class LinearSolver:
     State kept between solves: the last solution (GMRES starts from it when the unknown count
     matches, else from zero) and the AMG hierarchy of the velocity block (reused while the
     velocity count matches and the iterations per decade of residual reduction stay within
-    ``REUSE_FACTOR`` of the fresh hierarchy's). Measured on the paper drop at 10⁴ nodes: the
-    warm start hardly changes the count (the old solution leaves a residual on the moved,
-    re-triangulated cloud that is mostly high-frequency); the reuse saves the setup, ~40 % of
-    a cold solve, at an unchanged count.
+    ``REUSE_FACTOR`` of the fresh hierarchy's). On a moving, re-triangulated cloud the warm
+    start hardly saves iterations (the old solution's residual is mostly high-frequency); the
+    reuse saves the setup (both held by ``tests/test_linalg.py::
+    test_does_a_warm_start_save_iterations``).
     """
 
     def __init__(self, method: str = "auto"):
