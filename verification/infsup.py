@@ -42,9 +42,9 @@ from nem.solver.problem import SHAPE_FUNCTIONS, NemMethod, integration_rule
 from verification.methods import NEM_METHODS
 
 # λ = β² is dimensionless (K, G and M all carry the same r-weighted measure) and lies in [0, 3/2]
-# ((div v)² ≤ 3 |D(v)|² and K = 2 ∫ |D|²). Exact zero modes come out at ≤ 1e-14 here (measured on
-# the enclosed unit square); a mode below 1e-10 (β < 1e-5) amplifies pressure errors by > 1e5 and
-# is spurious in practice, whatever its exact value.
+# ((div v)² ≤ 3 |D(v)|² and K = 2 ∫ |D|²). Exact zero modes come out at round-off
+# (``tests/test_infsup.py``, plain P1–P0's spurious modes); a mode below 1e-10 (β < 1e-5)
+# amplifies pressure errors by > 1e5 and is spurious in practice, whatever its exact value.
 ZERO_EIGENVALUE = 1e-10
 
 

@@ -248,11 +248,11 @@ def _keep_one_triangle_per_node(
     whose circumradius is at most ``coarse_radius`` (α times the triangle's coarser spacing).
 
     At the rim of a thin film (s_z ≪ s_r) the surface turns vertical and three consecutive
-    surface nodes s_z apart make a small triangle that is a sliver in the metric: on the
-    300-node 60 s drop at t = 9.6 s a Delaunay flip left a rim node with only that triangle
-    (metric circumradius 5 against α = 1.5, isotropic 0.36 s_r) and the α-shape dropped the
-    node. Such a node keeps its triangle when the isotropic criterion at the coarser spacing
-    accepts it; only for nodes otherwise left out, so no concave part of the surface is filled.
+    surface nodes s_z apart make a small triangle that is a sliver in the metric, and a
+    Delaunay flip can leave a rim node with only that triangle. Such a node keeps its triangle
+    when the isotropic criterion at the coarser spacing accepts it; only for nodes otherwise left
+    out, so no concave part of the surface is filled (``tests/test_cloud.py::
+    test_does_the_metric_alpha_shape_keep_a_small_rim_triangle_the_metric_calls_a_sliver``).
     """
     covered = np.zeros(len(nodes), dtype=bool)
     covered[triangles[keep].ravel()] = True
@@ -315,11 +315,10 @@ def _join_parts(
     circumradius is at most ``coarse_radius``; repeated until one part is left or none can grow.
 
     A part that touches the rest at one node, or not at all, has a mechanism: it turns about
-    the node, or moves as a rigid body, at no viscous cost, and the solve moves it hundreds of
-    times faster than the film. Both happen at the rolled rim of a thin film on the 977-node
-    60 s drop (t = 6–7 s): three surface nodes s_z apart hung by one node, or came loose, since
-    the triangles that tied them to the film were slivers in the metric (circumradius 3.4
-    against α = 1.5, isotropic 0.25 s_r).
+    the node, or moves as a rigid body, at no viscous cost, and the solve moves it far faster
+    than the film. Both happen at the rolled rim of a thin film, where the triangles that tie
+    a few surface nodes to the film are slivers in the metric (``tests/test_cloud.py::
+    test_does_the_metric_alpha_shape_tie_a_rolled_rim_hanging_by_one_node``).
     """
     for _ in range(JOIN_ROUNDS):
         label = edge_connected_parts(keep, neighbours)

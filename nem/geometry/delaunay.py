@@ -175,8 +175,9 @@ FLAT_ROUNDING = 16.0
 
 def flat(nodes: np.ndarray, triangles: np.ndarray) -> np.ndarray:
     """Triangles whose area is round-off, (m,) bool: qhull returns such a sliver for three
-    collinear hull nodes (a hull edge split at its midpoint gives one in about 1 of 20 random
-    clouds), with a huge but finite circumradius and an area 1e-17 of its squared edge."""
+    collinear hull nodes (a hull edge split at its midpoint can give one), with a huge but finite
+    circumradius and an area at round-off of its squared edge
+    (``tests/test_geometry.py::test_is_qhulls_flat_sliver_of_a_split_hull_edge_never_kept_for_an_inside_node``)."""
     x = nodes[triangles]  # (m, 3, 2)
     longest = np.linalg.norm(x - np.roll(x, 1, axis=1), axis=2).max(axis=1)
     size = np.abs(x).max(axis=(1, 2))

@@ -14,7 +14,8 @@ from numpy.typing import NDArray
 #: A crossing counts when each end lies farther than this fraction of the other segment's
 #: length from that segment's line: a node the last domain had on an edge (touching, not
 #: crossing) crosses it under any move, however short, and without a depth every retry of
-#: the step would be refused (a 300-node 60 s drop stopped so at t = 59.8 s).
+#: the step would be refused (``tests/test_geometry.py::
+#: test_is_a_crossing_shallower_than_the_depth_a_touch_and_a_deeper_one_a_crossing``).
 CROSSING_DEPTH = 1e-3
 
 

@@ -48,9 +48,9 @@ class VelocityAMG:
     """Â⁻¹: one smoothed-aggregation V-cycle per velocity component (pyamg), SPD.
 
     Each component's block A_cc gets its own hierarchy with the constant as near-null space; the
-    coupling between the components is left to the Krylov method. Measured against one vector
-    hierarchy (2×2 aggregates, both constants as candidates): 20–25 % more GMRES iterations on
-    NEM and P2–P1 systems, but a 2–6× cheaper setup and a cheaper cycle, so faster overall.
+    coupling between the components is left to the Krylov method. Against one vector hierarchy
+    (2×2 aggregates) it takes more GMRES iterations but a cheaper setup and cycle, and is faster
+    overall (``verification.bench_nem`` / ``bench_fem``; decision 0007).
     """
 
     def __init__(self, A: sp.csr_matrix, component: NDArray):

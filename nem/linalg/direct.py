@@ -18,10 +18,10 @@ def direct_solve(matrix: sp.spmatrix, rhs: NDArray, *, pivot_free: bool):
     """SuperLU solve; returns (x, ordering, relative residual).
 
     With every pressure diagonal non-zero (``pivot_free``) a minimum-degree ordering of A + Aᵀ
-    without pivoting (SuperLU's symmetric mode) has half the fill of COLAMD and factorises ~7×
-    faster on the NEM system at 10⁴ nodes. Supernode relaxation is off (``relax=1``; SuperLU's
-    default 10): on the paper drop's 2786-unknown system it factorises in 0.06 s against 0.10 s
-    (process time, same fill), and at 8680 unknowns it makes no difference. It is checked by
+    without pivoting (SuperLU's symmetric mode) has less fill than COLAMD and factorises faster
+    on the NEM system. Supernode relaxation is off (``relax=1``; SuperLU's default 10): faster
+    on the paper drop's small systems at the same fill, no different on larger ones
+    (``verification.bench_nem``). It is checked by
     its residual and, like a zero pressure diagonal, falls back to COLAMD with partial
     pivoting. When no ordering meets ``DIRECT_RESIDUAL_TOL`` the finite solution with the
     smallest residual is returned (a singular P1–P0 system that SuperLU gets through still has

@@ -20,9 +20,9 @@ def relative_residual(matrix, x: NDArray, rhs: NDArray) -> float:
     return float(np.linalg.norm(matrix @ x - rhs) / norm)
 
 
-# Ŝ weighs the pressure mass by this factor: spectrally equivalent for any constant, and 1/4
-# took the fewest GMRES iterations on NEM (sscni, δ = 0.01), P2–P1, P1–P0-stab and MINI systems
-# at 10⁴ unknowns (20–30 % fewer than 1; 0.1 and 0.5 were both worse or equal).
+# Ŝ weighs the pressure mass by this factor: spectrally equivalent for any constant; 1/4 took
+# the fewest GMRES iterations of 0.1, 0.25, 0.5 and 1 on NEM, P2–P1, P1–P0-stab and MINI systems
+# at 10⁴ unknowns (``verification.bench_nem`` / ``bench_fem``; decision 0007).
 SCHUR_SCALE = 0.25
 
 

@@ -42,8 +42,8 @@ __all__ = ["ON_AXIS", "ON_FREE", "ON_LATERAL", "ON_PLATE", "SPACINGS", "SpacingR
 SPACINGS = ("local", "initial")
 #: The target field needs at most this many times the initial node count (the radial spacing
 #: grows instead). The cloud holds about twice as many nodes as target cells (its spacing sits
-#: between remove_length and split_length): a 300-node drop had 3.3× its nodes at t = 8 s with
-#: a budget of 2 (1.7 N₀ target cells); issue 14 asks for at most 3×.
+#: between remove_length and split_length), and issue 14 asks for at most 3× the initial count
+#: (``spin_long.nem.np_*.node_ratio_max``; decision 0002).
 NODE_BUDGET = 1.0
 #: Node flag bit of a lateral-side node (beside ``nem.geometry.alpha_shape``'s plate, axis, free).
 ON_LATERAL = 8
@@ -185,10 +185,10 @@ def split_plan(
 
     ``on_axis`` (n,) bool, given when the removal runs: the midpoint of an edge between two axis
     nodes is crowded only by axis nodes. An off-axis node beside it goes in the removal (of a
-    pair, the node on fewer boundaries), so the axis keeps its own resolution. Without this the
-    columns of interior nodes a few hundredths of s_r off the axis blocked every axis midpoint:
-    on a 300-node 60 s drop the top axis cell grew to 2.3 s_z, and the top node ended 2.4 %
-    above the film around it.
+    pair, the node on fewer boundaries), so the axis keeps its own resolution: otherwise columns
+    of interior nodes just off the axis block every axis midpoint, and the top of the axis lags
+    the film (``tests/test_cloud.py::
+    test_is_a_stretched_axis_edge_split_beside_an_off_axis_node_that_the_removal_then_takes``).
     """
     edges, owner = material_edges(triangles)
     i, j = edges.T
@@ -235,7 +235,7 @@ def removal_plan(nodes: NDArray, spacing: NDArray, bits: NDArray, remove_length:
     for a partner on the same line, which stays straight) and it is no corner (on two
     boundaries: the plate and axis corner, the contact line, the top of the axis, a lateral
     side). Free-surface nodes are never removed: the surface is their polygon, and removing one
-    changes the fluid volume (by ~1e-4 of it per node on the paper drop). Every removed node
+    changes the fluid volume (by the area of its surface triangle). Every removed node
     has a kept node within ``remove_length``, so no hole opens, and a cluster (nodes a rim
     squeezes against the contact line) is thinned in one step, however many nodes it holds.
     """

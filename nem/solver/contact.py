@@ -73,9 +73,9 @@ def land(
 
 
 # A free-surface node beside a contact node lands once it is lower than this many local z
-# spacings: it is then nearer the plate than the layer above it (measured at the rim of the
-# 300-node 60 s drop: a rolling node at 0.48 s_z above the plate is left out by the α-shape once
-# its two triangles flip onto surface nodes only).
+# spacings: it is then nearer the plate than the layer above it, and a rolling node that low is
+# left out by the α-shape once its two triangles flip onto surface nodes only
+# (``tests/test_contact_line.py``; decision 0012).
 CONTACT_LAND_SPACINGS = 0.5
 
 

@@ -42,9 +42,8 @@ class NemMethod:
     stabilisation: float = 0.01
 
 
-# Points per shape-function evaluation in ``NodeSolution.evaluate``: the natural-neighbour kernels
-# peak near 2.5 kB per point (measured with sibson on a 33 × 33 grid), so a chunk stays ~120 MB
-# while the error norms evaluate up to 10⁶ points.
+# Points per shape-function evaluation in ``NodeSolution.evaluate``: bounds the natural-neighbour
+# kernels' working memory (a few kB per point) while the error norms evaluate up to 10⁶ points.
 _EVALUATION_CHUNK = 50_000
 
 

@@ -4,7 +4,7 @@ Each criterion bounds one thing a step does to the cloud (DESIGN §3, adaptive t
 
 - ``shear``: the deformation a node's cell takes in one step, max_i |L_i| Δt <= shear_per_step,
   |L| the Frobenius norm of the 3×3 velocity gradient (simple shear γ̇ gives |L| = γ̇). The
-  stability study's thin films fail from γ̇_w Δt ≈ 5 on and run at 0.5.
+  stability study's thin films hold it (``stability.thin_film.h_over_R_*``).
 - ``displacement``: max_i |S_i⁻¹ v_i| Δt <= spacings_per_step, S_i = diag(s_r, s_z) the local
   target spacing of node i (a scalar for an isotropic spacing): the step moves no node further
   than that many of its own cells, measured in the direction it moves.
@@ -14,7 +14,8 @@ Each criterion bounds one thing a step does to the cloud (DESIGN §3, adaptive t
 
 Pure numpy on nodal (or vertex) arrays, so the NEM and the FEM steppers share it
 (:func:`proposed_step`). The defaults
-below are the scene's defaults (``nem.scene``); the README says how each was measured.
+below are the scene's defaults (``nem.scene``); ``docs/decisions/0006-step-criteria.md`` says
+why each.
 """
 
 from __future__ import annotations
@@ -31,9 +32,9 @@ from nem.physics import orientation
 SHEAR_PER_STEP = 0.5
 #: Default largest node displacement per step, in local spacings.
 SPACINGS_PER_STEP = 1.0
-#: Default largest change of a per step (Frobenius norm): about what the paper drop's first steps
-#: take at Δt = 0.08 s, where the stability study's Δt sweep (exact integrator) keeps the
-#: eigenvalue range of a within 0.01 of its Δt = 0.005 s value.
+#: Default largest change of a per step (Frobenius norm): small enough that a first-order
+#: position update keeps the eigenvalue range of a near its smallest-Δt value in the stability
+#: study's Δt sweep (``stability.dt_sweep.*.min_eig_a`` / ``max_eig_a``; decision 0006).
 ORIENTATION_PER_STEP = 0.1
 #: A move longer than this many local spacings tangles the cloud: the step is refused (a fixed
 #: run stops, an adaptive one retries smaller). Also the upper bound of ``spacings_per_step``.

@@ -1,10 +1,10 @@
 """Volume of the fluid's boundary polygon, its gradient, and the correction that restores it.
 
 The nodes of a Lagrangian cloud move by Δt v. The discrete flow conserves the polygon's volume
-to first order (Σ_I W_I div_I = ∮ r v·n dΓ with v linear along the boundary edges: measured
-|dV/dt| / V ≈ 1e-10 1/s on the 60 s drop), but a straight move of Δt along curved paths does not:
-the midpoint rule leaves an error of order Δt³ per step, mostly at the rim of a spinning film,
-where the surface rolls over onto the plate (+2 % of V₀ by t = 22 s on the 977-node 60 s drop).
+to first order (Σ_I W_I div_I = ∮ r v·n dΓ with v linear along the boundary edges), but a
+straight move of Δt along curved paths does not: the midpoint rule leaves an error of order Δt³
+per step, mostly at the rim of a spinning film, where the surface rolls over onto the plate
+(the move's share, ``spin_long.nem.np_0.volume_moved``; decision 0005).
 :func:`restore_volume` moves the free-surface nodes along the volume gradient, each in
 proportion to the square of its displacement in the step (the order of its error), by the one
 amount that restores the volume (Newton on that scalar).

@@ -35,9 +35,8 @@ SOURCES = (
     ("verification", "*.py"),
     ("scenes", "*.toml"),
 )
-#: Dask settings of the local cluster: the statistical profiler samples every task's stack each
-#: 10 ms for a dashboard nobody reads here; it cost up to ~10 % of a study's CPU time measured
-#: on this 2-core machine.
+#: Dask settings of the local cluster: the statistical profiler samples every task's stack for
+#: a dashboard nobody reads here, at a cost in every task's CPU time.
 LOCAL_CONFIG = {"distributed.worker.profile.enabled": False}
 CONNECT_TIMEOUT = "30s"  # reaching a scheduler; a scheduler that is up answers in milliseconds
 

@@ -29,9 +29,8 @@ def sizes(quick: bool) -> tuple[int, tuple[str, ...]]:
 
 # The settings of the long-run scene (scenes/paper_drop_60s.toml) the adaptive case takes over
 # the same time span: adaptive steps up to its largest, its node update with the volume
-# correction that goes with it (AB2's move errs in volume; uncorrected, this 10 s run drifted
-# +2.65 % against the midpoint rule's +0.56 %), its orientation criterion, a cloud that follows
-# the film.
+# correction that goes with it (AB2's move errs in volume: decision 0005), its orientation
+# criterion, a cloud that follows the film.
 LONG_SCENE = REPO / "scenes" / "paper_drop_60s.toml"
 ADAPTIVE_KEYS = (
     "time.dt",

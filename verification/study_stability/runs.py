@@ -15,7 +15,8 @@ from nem.solvers import make_stepper
 
 # exact and rk4 keep a in the physical set to round-off; 1e-9 separates that from real overshoot
 EIG_TOL = 1e-9
-# 1 %: the paper-drop run itself drifts by ~1e-4; a percent is a visible loss of fluid
+# 1 %: far above the paper-drop run's own drift (stability.long_run.volume_drift); a percent is
+# a visible loss of fluid
 VOLUME_TOL = 0.01
 
 
