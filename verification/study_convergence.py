@@ -48,6 +48,7 @@ EXPECTED = {  # optimal rates (velocity L², velocity H¹, pressure L²)
 PROBLEMS = ("manufactured", "manufactured_np0", "flat_film", "quadratic")
 PROBLEMS_QUICK = ("manufactured", "flat_film")
 MARGIN = 0.25  # an observed rate this far below the expected one is reported as a miss
+FIBRE_RATE_LOSS = 0.5  # a velocity L² rate lost to the fibre term beyond this is reported
 #: The quadrature check: every error measured again with this rule (``norms.errors``); a higher
 #: degree on the same cells (subdividing them too is tested in tests/test_norms.py: 4× the cost).
 CHECK = {"degree": norms.DEGREE + 4, "subdivisions": 1}
@@ -284,7 +285,7 @@ def run(report) -> None:
     for method in METHODS if "manufactured_np0" in names else ():
         a, b = results[("manufactured", method)], results[("manufactured_np0", method)]
         ra, rb = a["velocity_l2_rate"], b["velocity_l2_rate"]
-        if np.isfinite(ra) and np.isfinite(rb) and rb - ra > 0.5:
+        if np.isfinite(ra) and np.isfinite(rb) and rb - ra > FIBRE_RATE_LOSS:
             notes.append(
                 f"- {method}: velocity L² rate {ra:.2f} with N_p = 7 against {rb:.2f} with "
                 "N_p = 0 on the same fields: the fibre term (a interpolated linearly from the "
@@ -293,5 +294,9 @@ def run(report) -> None:
     if "manufactured_np0" in names:
         report.text(
             "Fibre term (N_p = 7 vs the N_p = 0 control):\n"
-            + ("\n".join(notes) if notes else "- no method loses more than 0.5 in rate to it.")
+            + (
+                "\n".join(notes)
+                if notes
+                else f"- no method loses more than {FIBRE_RATE_LOSS:g} in rate to it."
+            )
         )
