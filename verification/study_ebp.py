@@ -1,12 +1,12 @@
 """Study 3, Emslie–Bonner–Peck: film thinning and the drop centre against the EBP solution.
 
-Flat film (scenes/flat_film.toml: h₀ = 1 mm, R = 2 mm, η = 10 Pa s, ρ = 1150 kg/m³, 2000 rpm,
-exact traction on the lateral edge, so the EBP flow is exact at every instant): the time-dependent
+Flat film (scenes/flat_film.toml, exact traction on the lateral edge, so the EBP flow is exact
+at every instant): the time-dependent
 run of every solver at several node counts, with the midpoint position update (second order in
 Δt), against h(t) = h₀ / sqrt(1 + 4 K h₀² t), K = ρω²/(3η); and the initial thinning rate, v_z at
 the top of the axis from the first (stationary) solve, against dh/dt = −2ρω²h₀³/(3η).
 
-Gaussian drop (scenes/newtonian_drop.toml, w = 2 mm, R = 1.5 w) made thin, H = (H/w) w: the centre
+Gaussian drop (scenes/newtonian_drop.toml) made thin, H = (H/w) w: the centre
 height against the EBP characteristic H / sqrt(1 + 4 K H² t) at half the crossing time
 0.882/(K H²). EBP is the lubrication (thin-film) limit; the solvers solve full Stokes flow, so the
 difference is the model gap of lubrication theory, O((H/w)²), plus the discretisation error. The
@@ -196,10 +196,19 @@ def run(report) -> None:
     nodes_list, steps, dt = film_settings(report.quick)
     report.section("Emslie–Bonner–Peck thinning (study 3)")
     report.text(__doc__.split("\n\n", 1)[1])
+    film_scene, drop_scene = (
+        load_scene(SCENES / f) for f in ("flat_film.toml", "newtonian_drop.toml")
+    )
+    fluid, g, opts = film_scene.fluid, film_scene.geometry, film_scene.nem
     report.text(
-        f"Flat film: nodes ≈ {list(nodes_list)}, {steps} steps of Δt = {dt:g} s (t_end = "
-        f"{steps * dt:g} s), midpoint update. `nem` is the scene default (Sibson, SCNI on "
-        f"sub-cells, node pressure with δ = 0.01). Target: relative error < {TARGET:g}."
+        f"Flat film: h₀ = {g.height * 1e3:g} mm, R = {g.radius * 1e3:g} mm, η = "
+        f"{fluid.viscosity:g} Pa s, ρ = {fluid.density:g} kg/m³, {fluid.omega_rpm:g} rpm; nodes ≈ "
+        f"{list(nodes_list)}, {steps} steps of Δt = {dt:g} s (t_end = {steps * dt:g} s), midpoint "
+        f"update. `nem` is the scene's method ({opts.interpolant}, {opts.integration}, "
+        f"{opts.pressure} pressure with δ = {opts.pressure_jump:g}). Drop: w = "
+        f"{drop_scene.geometry.width * 1e3:g} mm, R = "
+        f"{drop_scene.geometry.radius / drop_scene.geometry.width:g} w. Target: relative error "
+        f"< {TARGET:g}."
     )
     film = {m: [film_run(m, n, steps, dt) for n in nodes_list] for m in METHODS}
     rows, meets, misses = [], [], []
