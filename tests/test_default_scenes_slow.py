@@ -22,8 +22,8 @@ import numpy as np
 import pytest
 
 from nem import driver
-from nem.scene import parse_scene
 from nem.registry import make_stepper
+from nem.scene import parse_scene
 from verification.study_spin_long import late_slope
 
 pytestmark = pytest.mark.slow
@@ -85,7 +85,10 @@ def spin(case: tuple[float, float, float, float]) -> dict:
 @pytest.fixture(scope="module")
 def outcomes() -> dict:
     with ProcessPoolExecutor(max_workers=2) as pool:
-        return dict(zip(GRID, pool.map(spin, GRID), strict=True))
+        found = dict(zip(GRID, pool.map(spin, GRID), strict=True))
+    for case, out in found.items():
+        print(f"default drop {case}: {out}")  # shown with -s or -rA
+    return found
 
 
 @pytest.mark.parametrize("case", GRID, ids=lambda c: f"{c[0]:g}rpm-eta{c[1]:g}-Hw{c[2] / c[3]:g}")

@@ -11,12 +11,12 @@ Two paths behind one call, ``LinearSolver.solve``:
 - ``krylov``: GMRES (scipy) with the block lower-triangular preconditioner P = [Â 0; B −Ŝ]:
   Â⁻¹ one smoothed-aggregation AMG V-cycle per velocity component (pyamg), Ŝ = ¼ diag(M_p/η)
   + diag(C), M_p the lumped r-weighted pressure mass each discretisation supplies (Silvester &
-  Wathen 1994; Elman, Silvester & Wathen 2014, ch. 9). Measured against MINRES with the SPD
-  block-diagonal diag(Â, Ŝ) on NEM paper-drop systems (3·10³ and 10⁴ nodes): 35–40 % fewer
-  iterations and 25–35 % less time. A solve that does not reach its tolerance within
-  ``MAX_ITERATIONS`` falls back to the direct path and says so in its record, unless its
-  residual is already at the round-off floor of computing it (``attainable_residual``): a
-  tolerance below that floor (the (h/L)^(k+1) rule at 10⁶ nodes) cannot be certified.
+  Wathen 1994; Elman, Silvester & Wathen 2014, ch. 9); it beat MINRES with the SPD
+  block-diagonal diag(Â, Ŝ) in iterations and time on NEM paper-drop systems. A solve that
+  does not reach its tolerance within ``MAX_ITERATIONS`` falls back to the direct path and says
+  so in its record, unless its residual is already at the round-off floor of computing it
+  (``attainable_residual``): a tolerance below that floor (the (h/L)^(k+1) rule at 10⁶ nodes)
+  cannot be certified.
 
 ``auto`` takes the Krylov path from ``AUTO_KRYLOV_UNKNOWNS`` unknowns on (the measured crossover
 of a cold solve, ``verification.bench_nem`` / ``bench_fem``). A ``LinearSolver`` kept across
@@ -78,12 +78,9 @@ __all__ = [
     "krylov_tolerance",
 ]
 
-# `auto` takes the Krylov path from this many unknowns on. Measured crossover of a cold solve
-# (a fresh AMG hierarchy, no warm start), process CPU seconds direct / Krylov, one BLAS thread,
-# verification.bench_nem and bench_fem: NEM paper drop 8.7k unknowns 0.30 / 0.40, 17.6k
-# 1.0 / 0.50, 29.5k 2.1 / 1.1; P2–P1 flat film 5.3k 0.15 / 0.19, 10.5k 0.54 / 0.43, 19.8k
-# 1.47 / 0.64. (P1–P0-stab, whose symmetric-mode LU is cheap, crosses later: 9.8k 0.09 / 0.26,
-# 20k 0.40 / 0.38, 30k 0.60 / 0.40.) In a stepper the reused hierarchy makes Krylov cheaper.
+# `auto` takes the Krylov path from this many unknowns on: about where a cold Krylov solve (a
+# fresh AMG hierarchy, no warm start) overtakes SuperLU on NEM and P2–P1 systems
+# (verification.bench_nem and bench_fem; `make bench`).
 AUTO_KRYLOV_UNKNOWNS = 10_000
 # GMRES iteration cap: the block preconditioner keeps the count bounded in h (tens of
 # iterations); a solve that needs more is treated as not converging and goes direct.
@@ -94,10 +91,9 @@ GMRES_RESTART = 80
 # decade of residual reduction exceed this multiple of those of the fresh hierarchy.
 REUSE_FACTOR = 1.5
 # Tolerance rule: GMRES stops at a relative residual of TOL_SAFETY × the caller's a-priori
-# relative discretisation error (h/L)^(k+1). Measured on the four convergence-study problems
-# (manufactured N_p = 7 and 0, flat film, quadratic) at nz = 4…32 with nem, nem_laplace,
-# fem_p2p1 and fem_p1p0_stab: 1e-5 left every printed (3-digit) error equal to the direct
-# solve's (largest relative change of an error 2.1e-5); 1e-4 changed one (3.1e-4).
+# relative discretisation error (h/L)^(k+1), far enough below it that the convergence study's
+# printed errors equal the direct solve's (tests/test_linalg.py::
+# test_does_krylov_give_the_direct_errors_at_every_convergence_level).
 TOL_SAFETY = 1e-5
 TOL_FLOOR = 1e-12  # about the attainable relative residual of these systems in double precision
 

@@ -64,7 +64,11 @@ SCHEMES: dict[str, dict[str, dict[str, Any]]] = {
     "film": {},
     "seed": {
         "nem": {"spacing": "initial", "remove_length": 0.0, "carried_region": False},
-        "time": {"position_update": "euler", "volume_correction": False},
+        "time": {
+            "position_update": "euler",
+            "volume_correction": False,
+            "orientation_per_step": 0.1,
+        },
     },
 }
 MIN_NODES = 20
