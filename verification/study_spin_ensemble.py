@@ -10,7 +10,8 @@ moved by a Gaussian of standard deviation ``JITTER`` × the initial spacing (a p
 below any discretisation error, far above round-off). Reported per N_p: the range and the mean
 ± the sample standard deviation of the volume drift, h_axis/H at the end and the late slope of
 h_axis⁻² against 4K (``study_spin_long.late_slope``), and how many members keep the drift
-below 1 %. A figure of a single run is known no better than this spread.
+below 1 %. A figure of a single run is known no better than this spread, so the ensemble runs
+at the node count ``study_spin_long`` makes its claims for.
 """
 
 from __future__ import annotations
@@ -22,8 +23,8 @@ from nem.layout import initial_nodes
 from nem.scene import load_scene
 from verification.study_spin_long import SCENE, VOLUME_LIMIT, LongRun, late_slope, long_run
 
-NODES = 300  # coarse enough that 2 × MEMBERS runs to 60 s fit in one verify
-MEMBERS = 5
+NODES = 977  # the node count of study_spin_long's verdicts (scenes/paper_drop_60s.toml)
+MEMBERS = 3  # the scene's cloud and two jittered ones per N_p: a range, the cost of 6 long runs
 JITTER = 1e-9  # of the initial spacing
 
 

@@ -255,7 +255,8 @@ def report_runs(report, runs: list[LongRun], quick: bool) -> None:
                 f"{figures['volume_remeshed_added']:+.2e} and took "
                 f"{figures['volume_remeshed_taken']:+.2e}); "
                 f"late slope of h⁻² = {slope / (4 * K):.3f} × 4K, known to ±{spread:.1%} "
-                f"(its change across the late window). Steps set by: {set_by}."
+                f"(its change across the late window). Steps set by: {set_by}. One run: "
+                "its round-off spread at this node count is the ensemble's (next section)."
             )
         else:
             lines.append(
