@@ -19,9 +19,10 @@ with ``time.adaptive`` each step is the stepper's proposal, at most ``time.dt``,
 ``GROWTH`` × the previous step, shortened to land on the next output time and on ``end``; a
 step below ``time.dt_min`` stops the run with the reason. Steps are written every
 ``output.every`` steps or at every multiple of ``output.interval`` seconds, and the last one.
-Every step's record (written or not) is in the returned ``RunResult``. A ``BlowUp`` raised by
-the stepper (or a non-finite record) ends the run with that reason; every step already written
-stays on disk.
+A stepper whose ``finished`` attribute turns true (a thin film that has dried) ends the run
+there, that step written. Every step's record (written or not) is in the returned
+``RunResult``. A ``BlowUp`` raised by the stepper (or a non-finite record) ends the run with
+that reason; every step already written stays on disk.
 """
 
 from __future__ import annotations
@@ -204,11 +205,12 @@ def run(
             }
             _check_finite(record)
             records.append(record)
+            finished = getattr(stepper, "finished", False)
             due = schedule.writes(step, t) or step == 0  # the output clock moves in any case
-            if writer is not None and due:
+            if writer is not None and (due or finished):
                 writer.write_step(step, t, replace(snap, record=record))
             bar.update(step, t, record.get("volume", math.nan), record["wall_s"], taken)
-            if schedule.done(step, t):
+            if schedule.done(step, t) or finished:
                 break
             tic = time.perf_counter()
             current = step + 1

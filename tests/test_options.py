@@ -27,6 +27,9 @@ def _case(key: str, value) -> tuple[str, dict, str]:
     if key == "nem.gauss_order":
         overrides["nem.integration"] = "gauss"
     solver = "fem-p1p0-stab" if key.startswith("fem.") else "nem"
+    if key.startswith("evaporation."):  # only the thin-film model evaporates
+        solver = "lubrication"
+        overrides["evaporation.rate"] = 1e-6
     return base, overrides, solver
 
 

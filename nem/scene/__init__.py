@@ -12,7 +12,8 @@ Sections and fields (``*`` = required; defaults otherwise)
 ``[fluid]`` *
     ``viscosity`` * [Pa s] > 0; ``density`` * [kg/m3] > 0; exactly one of ``omega`` [rad/s] >= 0
     or ``omega_rpm`` [rpm] >= 0 (stored as ``omega`` in rad/s); ``gravity`` [m/s2] >= 0, acting
-    in −z (default 0).
+    in −z (default 0); ``surface_tension`` γ [N/m] >= 0 (default 0; > 0 only with ``--solver
+    lubrication``).
 ``[suspension]`` *
     ``Np`` * >= 0; ``Dr`` * [1/s] >= 0; at most one of ``k`` in [-1, 1] or ``aspect_ratio`` >= 1
     (k = (r² − 1)/(r² + 1)), default k = 1 (the seed's k ≈ 1); ``closure`` in
@@ -75,6 +76,16 @@ Sections and fields (``*`` = required; defaults otherwise)
     ``linear`` in ``nem.linalg.LINEAR_METHODS``: ``"auto"`` (default: SuperLU below
     ``nem.linalg.AUTO_KRYLOV_UNKNOWNS`` unknowns, block-preconditioned GMRES from there on),
     ``"direct"`` or ``"krylov"``; NEM and every FEM pair solve through it.
+``[evaporation]``
+    ``rate`` E [m/s] >= 0, solvent thickness evaporated per second while solvent remains
+    (default 0); ``solids_fraction`` c₀ in [0, 1) (default 0); ``viscosity_law``
+    ``"constant"`` | ``"exponential"`` (η₀ exp(β (c − c₀)), default ``"constant"``);
+    ``viscosity_exponent`` β in [0, 100] (default 0, only with ``"exponential"``). Only
+    ``--solver lubrication`` takes a scene that sets any of them (``nem.thin_film``).
+``[lubrication]``
+    ``cells`` integer >= 20, uniform cells in r (default 1000); ``precursor`` in (0, 0.1], the
+    precursor film beyond a drop's edge as a fraction of H (default 1e-3); ``rtol`` in (0,
+    0.01], the BDF integrator's relative tolerance (default 1e-6).
 ``[output]``
     ``vtk`` bool (default true); ``every`` integer >= 1, VTU every that many steps (default 1);
     ``interval`` [s] > 0: instead, write at every multiple of this time (adaptive steps land on
@@ -94,11 +105,13 @@ from nem.scene.rules import SceneError
 from nem.scene.schema import (
     RPM,
     SECTIONS,
+    Evaporation,
     FemOptions,
     Fluid,
     Geometry,
     InertiaOptions,
     InitialState,
+    LubricationOptions,
     NemOptions,
     OutputOptions,
     Scene,
@@ -111,11 +124,13 @@ from nem.scene.schema import (
 __all__ = [
     "RPM",
     "SECTIONS",
+    "Evaporation",
     "FemOptions",
     "Fluid",
     "Geometry",
     "InertiaOptions",
     "InitialState",
+    "LubricationOptions",
     "NemOptions",
     "OutputOptions",
     "Scene",

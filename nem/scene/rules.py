@@ -64,13 +64,16 @@ class Number:
     ge: float | None = None
     le: float | None = None
     unit: str = ""
+    lt: float | None = None
     optional: bool = False
 
     def describe(self) -> str:
         if self.ge is not None and self.le is not None:
             text = f"in [{self.ge:g}, {self.le:g}]"
+        elif self.ge is not None and self.lt is not None:
+            text = f"in [{self.ge:g}, {self.lt:g})"
         else:
-            bounds = ((">", self.gt), (">=", self.ge), ("<=", self.le))
+            bounds = ((">", self.gt), (">=", self.ge), ("<=", self.le), ("<", self.lt))
             text = " and ".join(f"{op} {b:g}" for op, b in bounds if b is not None)
         return (text + (f" [{self.unit}]" if self.unit else "")).strip()
 
@@ -86,6 +89,7 @@ class Number:
             (self.gt is not None and not value > self.gt)
             or (self.ge is not None and not value >= self.ge)
             or (self.le is not None and not value <= self.le)
+            or (self.lt is not None and not value < self.lt)
         ):
             raise Refused(f"must be {self.describe()}")
         return value

@@ -48,6 +48,7 @@ from nem.solver.timestep import (
     SHEAR_PER_STEP,
     SPACINGS_PER_STEP,
 )
+from nem.thin_film.evaporation import VISCOSITY_LAWS
 
 RPM = 2.0 * math.pi / 60.0  # rad/s per revolution per minute
 
@@ -94,6 +95,8 @@ class Fluid(Section):
     density: float = rule_field(Number(gt=0, unit="kg/m3"))
     omega: float = rule_field(Number(ge=0, unit="rad/s"))
     gravity: float = rule_field(Number(ge=0, unit="m/s2"), default=0.0)
+    # the free surface's tension γ; only the thin-film model carries it (nem.solvers)
+    surface_tension: float = rule_field(Number(ge=0, unit="N/m"), default=0.0)
 
     @property
     def omega_rpm(self) -> float:
@@ -338,6 +341,47 @@ class TimeOptions(Section):
 
 
 @dataclass(frozen=True)
+class Evaporation(Section):
+    """Solvent evaporation and the solids it leaves (``nem.thin_film.evaporation``).
+
+    ``rate`` E [m/s] of solvent thickness lost while solvent remains; ``solids_fraction`` c₀,
+    the initial solids volume fraction; ``viscosity_law`` η(c): ``"constant"`` or
+    ``"exponential"`` η₀ exp(β (c − c₀)) with β = ``viscosity_exponent``.
+    """
+
+    SECTION: ClassVar[str] = "evaporation"
+
+    rate: float = rule_field(Number(ge=0, unit="m/s"), default=0.0)
+    solids_fraction: float = rule_field(Number(ge=0, lt=1), default=0.0)
+    viscosity_law: str = rule_field(Choice(VISCOSITY_LAWS), default="constant")
+    viscosity_exponent: float = rule_field(Number(ge=0, le=100), default=0.0)
+
+    def _cross_check(self) -> None:
+        if self.viscosity_law == "constant" and self.viscosity_exponent != 0.0:
+            self._refuse("viscosity_exponent", 'needs evaporation.viscosity_law = "exponential"')
+
+    @property
+    def active(self) -> bool:
+        """Whether the section asks for anything (a scene without it has E = 0, c₀ = 0)."""
+        return self != Evaporation()
+
+
+@dataclass(frozen=True)
+class LubricationOptions(Section):
+    """The thin-film solver's grid and tolerance (``nem.thin_film``).
+
+    ``cells``: uniform finite-volume cells in r; ``precursor``: the precursor film beyond a
+    drop's edge, as a fraction of H; ``rtol``: the BDF integrator's relative tolerance.
+    """
+
+    SECTION: ClassVar[str] = "lubrication"
+
+    cells: int = rule_field(Integer(MIN_NODES, 1_000_000), default=1000)
+    precursor: float = rule_field(Number(gt=0, le=0.1), default=1e-3)
+    rtol: float = rule_field(Number(gt=0, le=1e-2), default=1e-6)
+
+
+@dataclass(frozen=True)
 class SolverOptions(Section):
     """Linear-solver path shared by NEM and the FEM baselines (``nem.linalg``)."""
 
@@ -395,6 +439,8 @@ SECTIONS: dict[str, type[Section]] = {
     "initial": InitialState,
     "output": OutputOptions,
     "solver": SolverOptions,
+    "evaporation": Evaporation,
+    "lubrication": LubricationOptions,
 }
 REQUIRED = ("fluid", "suspension", "geometry", "time")
 NAME = Text(r"[A-Za-z0-9_.-]+", "a non-empty string of letters, digits, '_', '.', '-'")
@@ -416,6 +462,8 @@ class Scene(Section):
     initial: InitialState = rule_field(Instance(InitialState))
     output: OutputOptions = rule_field(Instance(OutputOptions))
     solver: SolverOptions = rule_field(Instance(SolverOptions))
+    evaporation: Evaporation = rule_field(Instance(Evaporation))
+    lubrication: LubricationOptions = rule_field(Instance(LubricationOptions))
 
     def _check_orientation_method(self) -> None:
         """The orientation integrator must suit the closure: "exact" linearises the quadratic
