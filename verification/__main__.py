@@ -39,6 +39,8 @@ STUDIES = (
     "paper_figures",
     "impact",
     "closures",
+    "regime_map",
+    "dry_thickness",
     "performance",
 )
 

@@ -8,4 +8,13 @@ Only ``engine`` and ``runner`` import dask, and only when called.
 """
 
 #: The end-of-run figures of a case that a sweep can plot against its grid keys.
-METRICS = ("h_axis", "volume_drift", "min_eig_a", "max_eig_a", "wall_s", "t_end", "steps")
+METRICS = (
+    "h_axis",
+    "volume_drift",
+    "min_eig_a",
+    "max_eig_a",
+    "h_solids",
+    "wall_s",
+    "t_end",
+    "steps",
+)

@@ -153,7 +153,9 @@ def case_row(folder: Path) -> dict[str, Any]:
 
     Keys: ``case_id``, ``solver``, ``point``, ``scene_hash``, ``status``, ``reason``, ``steps``
     (last step done), ``t_end``, ``h_axis`` (at the end), ``volume_drift`` (V_end / V_0 − 1),
-    ``min_eig_a`` and ``max_eig_a`` (extremes of a's eigenvalues over the run), ``wall_s`` (the
+    ``min_eig_a`` and ``max_eig_a`` (extremes of a's eigenvalues over the run), ``h_solids``
+    (the solids thickness on the axis at the end: the dry thickness of an evaporating thin
+    film, None without solids), ``wall_s`` (the
     case, start to finish) and ``history`` (``t`` and ``h_axis`` of every step). A case that
     never started its run has None for the run's figures.
     """
@@ -177,6 +179,7 @@ def case_row(folder: Path) -> dict[str, Any]:
         "volume_drift": _drift(volumes),
         "min_eig_a": min(min_eigs, default=None),
         "max_eig_a": max(max_eigs, default=None),
+        "h_solids": last.get("h_solids"),
         "wall_s": case["wall_s"],
         "history": {"t": [s["t"] for s in steps], "h_axis": [s["h_axis"] for s in steps]},
     }
@@ -184,7 +187,9 @@ def case_row(folder: Path) -> dict[str, Any]:
 
 def failed_row(case: Case, reason: str) -> dict[str, Any]:
     """The result of a case that left no folder (its task was lost), in :func:`case_row` form."""
-    figures = dict.fromkeys(("steps", "t_end", "h_axis", "volume_drift", "min_eig_a", "max_eig_a"))
+    figures = dict.fromkeys(
+        ("steps", "t_end", "h_axis", "volume_drift", "min_eig_a", "max_eig_a", "h_solids")
+    )
     return {
         "case_id": case.case_id,
         "solver": case.solver,

@@ -23,6 +23,7 @@ LABELS = {
     "volume_drift": ("volume drift V_end / V_0 − 1", 1.0),
     "min_eig_a": ("min eigenvalue of a over the run", 1.0),
     "max_eig_a": ("max eigenvalue of a over the run", 1.0),
+    "h_solids": ("dry (solids) thickness on the axis at the end [µm]", 1e6),
     "wall_s": ("wall time of the case [s]", 1.0),
     "t_end": ("t at the last step [s]", 1.0),
     "steps": ("steps done", 1.0),

@@ -2,7 +2,9 @@
 
 ``sweep.csv`` columns: ``case_id``, ``solver``, every grid key, ``status``, ``reason``, ``steps``
 (last step done), ``t_end`` [s], ``h_axis`` (centre height at the end) [m], ``volume_drift``
-(V_end / V_0 − 1), ``min_eig_a`` and ``max_eig_a`` (extremes over the run), ``wall_s`` and
+(V_end / V_0 − 1), ``min_eig_a`` and ``max_eig_a`` (extremes over the run), ``h_solids``
+(the solids thickness on the axis at the end, the dry thickness of an evaporating thin film;
+empty for the solvers without solids) [m], ``wall_s`` and
 ``resumed`` (true for a case skipped because its folder already held an ``ok`` run).
 ``sweep.json`` holds the sweep's definition and, per case, the same plus the grid point, the
 scene hash, the resolved scene and the ``t``, ``h_axis`` history. Both are written atomically.
@@ -21,7 +23,16 @@ from nem.io import atomic_write
 from nem.sweep.case import format_value
 from nem.sweep.spec import Sweep
 
-FIGURES = ("steps", "t_end", "h_axis", "volume_drift", "min_eig_a", "max_eig_a", "wall_s")
+FIGURES = (
+    "steps",
+    "t_end",
+    "h_axis",
+    "volume_drift",
+    "min_eig_a",
+    "max_eig_a",
+    "h_solids",
+    "wall_s",
+)
 
 
 def columns(sweep: Sweep) -> list[str]:

@@ -84,4 +84,3 @@ def transition_thickness(*, rate: float, viscosity: float, density: float, omega
     """h* = (3η E / (2 ρ ω²))^{1/3}: where flow thinning 2K h³ equals E (Meyerhofer's h_f / c₀
     at c₀ → 0) [m]."""
     return (3.0 * viscosity * rate / (2.0 * density * omega**2)) ** (1.0 / 3.0) if rate else 0.0
-
