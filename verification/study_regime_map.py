@@ -11,8 +11,10 @@ quasi-steady fibre viscosity at N_p = 7) plus NEM's own discretisation error. Fo
 the relative error of h_axis(t) and of the front radius (``r_contact`` of both: NEM's outermost
 node on the plate, the thin film's wetted radius) against NEM, the earliest time from which
 each stays within 1 % and 5 % to the end, and the cost ratio (NEM's wall time over the thin
-film's). Per N_p and threshold the map says below what H/w the centre height is within it at
-the end.
+film's). FEM P2–P1 (the best FEM pair, same scene) is a second Stokes reference for h_axis:
+where NEM and FEM differ by as much as the thin film does, the gap is discretisation, not the
+model (the FEM mesh's plate nodes do not move, so it has no front to compare). Per N_p and
+threshold the map says below what H/w the centre height is within it at the end.
 """
 
 from __future__ import annotations
@@ -79,6 +81,7 @@ def compare(ratio: float, Np: float, s: dict) -> dict:
         }
     )
     stokes, wall_nem = _run(scene, "nem")
+    fem, wall_fem = _run(scene, "fem-p2p1")
     film, wall_film = _run(scene, "lubrication")
     out = {
         "status": stokes["status"],
@@ -97,6 +100,9 @@ def compare(ratio: float, Np: float, s: dict) -> dict:
         contact, np.abs(r_film / np.where(contact, stokes["r_contact"], 1.0) - 1.0), np.nan
     )
     out["h_end"], out["r_end"] = float(out["h_error"][-1]), float(out["r_error"][-1])
+    out["fem_status"], out["wall_fem"] = fem["status"], wall_fem
+    out["h_end_fem"] = abs(film["h_axis"][-1] / fem["h_axis"][-1] - 1.0)
+    out["nem_vs_fem"] = abs(stokes["h_axis"][-1] / fem["h_axis"][-1] - 1.0)
     for threshold in THRESHOLDS:
         out[f"h_from_{threshold:g}"] = settled_from(t, out["h_error"], threshold)
         out[f"r_from_{threshold:g}"] = settled_from(t, out["r_error"], threshold)
@@ -142,7 +148,8 @@ def run(report) -> None:
     rows = []
     for (q, Np), c in cases.items():
         key = f"regime_map.hw{q:g}.Np{Np:g}"
-        for name in ("status", "h_end", "r_end", "cost_ratio", "wall_nem", "wall_film"):
+        names = ("status", "h_end", "r_end", "cost_ratio", "wall_nem", "wall_film")
+        for name in (*names, "fem_status", "h_end_fem", "nem_vs_fem", "wall_fem"):
             report.figure(f"{key}.{name}", c[name])
         for threshold in THRESHOLDS:
             report.figure(f"{key}.h_from_{threshold:g}", c[f"h_from_{threshold:g}"])
@@ -159,6 +166,8 @@ def run(report) -> None:
                 _fmt_time(c["r_from_0.01"]),
                 _fmt_time(c["r_from_0.05"]),
                 c["cost_ratio"],
+                100 * c["h_end_fem"],
+                100 * c["nem_vs_fem"],
             ]
         )
     report.table(
@@ -173,6 +182,8 @@ def run(report) -> None:
             "front ≤ 1 % from",
             "front ≤ 5 % from",
             "cost NEM / film",
+            "h_axis err. vs FEM end [%]",
+            "NEM vs FEM end [%]",
         ],
         rows,
     )

@@ -94,7 +94,7 @@ class LubricationStepper:
             precursor=self.precursor,
             flow_curve=curve,
         )
-        self.solids = ev.rate > 0.0 or ev.viscosity_law != "constant"
+        self.solids = ev.active  # solids tracked whenever [evaporation] asks for anything
         self.equation = FilmEquation(self.grid, self.physics, solids=self.solids)
         h0 = g.profile(self.grid.centres)
         h0 = np.maximum(h0, self.precursor) if self.edge else h0
