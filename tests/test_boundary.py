@@ -23,7 +23,8 @@ from nem.geometry.boundary import (
 from nem.scene import load_scene
 from nem.solvers import make_stepper
 
-SCENES = sorted(Path("scenes").glob("*.toml"))
+# the Stokes solvers' scenes (the thin-film-only ones, with [evaporation], they refuse)
+SCENES = [p for p in sorted(Path("scenes").glob("*.toml")) if not load_scene(p).evaporation.active]
 SMALL_NODES = 200
 LONGEST_STEP = 0.01  # s: the long-run scene steps up to 1 s; the impact scene's own is 2e-5 s
 

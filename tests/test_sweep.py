@@ -200,6 +200,9 @@ def test_the_example_sweeps_are_valid():
     assert {c.scene["suspension"]["Np"] for c in dr.cases} == {7.0}
     grid = load_sweep(ROOT / "scenes" / "sweeps" / "solver_resolution.toml")
     assert len(grid.cases) == len(grid.solvers) * len(grid.grid["geometry.nodes"]) >= 4
+    dry = load_sweep(ROOT / "scenes" / "sweeps" / "dry_thickness_speed.toml")
+    assert {c.solver for c in dry.cases} == {"lubrication"} and len(dry.cases) >= 4
+    assert {c.scene["evaporation"]["rate"] for c in dry.cases} == {5e-7}  # constant E
 
 
 # --- one case, its folder and its row ---------------------------------------------------------
