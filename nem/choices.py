@@ -28,3 +28,5 @@ LINEAR_METHODS: tuple[str, ...] = ("auto", "direct", "krylov")
 MESH_KINDS: tuple[str, ...] = ("structured", "criss-cross")
 #: Extensions of the FEM boundary motion to the interior (``fem_baseline.ale``).
 SMOOTHINGS: tuple[str, ...] = ("laplacian", "harmonic")
+#: Viscosity laws η(c) of ``[evaporation] viscosity_law`` (``nem.thin_film.evaporation``).
+VISCOSITY_LAWS: tuple[str, ...] = ("constant", "exponential")

@@ -40,6 +40,8 @@ STUDIES = (
     "paper_figures",
     "impact",
     "closures",
+    "regime_map",
+    "dry_thickness",
     "performance",
 )
 

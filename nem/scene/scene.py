@@ -21,11 +21,13 @@ from nem.scene.schema import (
     REQUIRED,
     SCHEMES,
     SECTIONS,
+    Evaporation,
     FemOptions,
     Fluid,
     Geometry,
     InertiaOptions,
     InitialState,
+    LubricationOptions,
     NemOptions,
     OutputOptions,
     SolverOptions,
@@ -52,6 +54,8 @@ class Scene(Section):
     initial: InitialState = rule_field(Instance(InitialState))
     output: OutputOptions = rule_field(Instance(OutputOptions))
     solver: SolverOptions = rule_field(Instance(SolverOptions))
+    evaporation: Evaporation = rule_field(Instance(Evaporation))
+    lubrication: LubricationOptions = rule_field(Instance(LubricationOptions))
     scheme: str = rule_field(Choice(tuple(SCHEMES)), default="film")
 
     def _check_orientation_method(self) -> None:
