@@ -4,10 +4,13 @@ The scene validates its fields against these tuples (``nem.scene.schema``) and t
 implement them dispatch on the same ones (named beside each), so a new option is added here and
 where it is implemented. They live apart from those modules so that reading or checking a scene
 imports neither numba nor scikit-fem (``tests/test_layers.py``). Choices whose implementing
-module is itself light stay there: closures (``nem.physics.closures.CLOSURES``), orientation
-integrators (``nem.physics.orientation.METHODS``), quadrature degrees
-(``nem.solver.quadrature.TRIANGLE_DEGREES``).
+module is itself light stay there: closures (``nem.physics.closures.CLOSURES``) and orientation
+integrators (``nem.physics.orientation.METHODS``).
 """
+
+#: Degrees of the triangle quadrature rules (``nem.solver.quadrature``, which imports
+#: scipy.special: too heavy for reading a scene).
+TRIANGLE_DEGREES: tuple[int, ...] = (1, 2, 4, 5)
 
 #: Natural-neighbour interpolants (``nem.interp``).
 INTERPOLANTS: tuple[str, ...] = ("sibson", "laplace")

@@ -19,7 +19,6 @@ from pathlib import Path
 from typing import Any
 
 from nem.errors import BlowUp, InputError
-from nem.layout import initial_nodes, spacing
 from nem.registry import SOLVERS
 from nem.scene import Scene, load_scene
 from nem.sweep import METRICS
@@ -39,6 +38,8 @@ def _toml_value(value: Any) -> str:
 
 def _derived(scene: Scene) -> dict[str, list[str]]:
     """Comment lines with quantities computed from the scene, per section."""
+    from nem.layout import initial_nodes, spacing  # scipy.spatial: only `nem check` needs it
+
     fluid, geometry = scene.fluid, scene.geometry
     nodes = initial_nodes(geometry)
     time, output = scene.time, scene.output

@@ -137,3 +137,10 @@ def test_no_module_hides_in_an_init():
         tree = ast.parse(path.read_text(encoding="utf-8"))
         defined = [n.name for n in tree.body if isinstance(n, ast.FunctionDef | ast.ClassDef)]
         assert set(defined) <= {"__getattr__", "__dir__"}, (path, defined)
+
+
+def test_are_the_scene_choices_the_implementations_own():
+    from nem import choices
+    from nem.solver import quadrature
+
+    assert tuple(quadrature._TRIANGLE_RULES) == choices.TRIANGLE_DEGREES

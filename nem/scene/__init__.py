@@ -40,7 +40,7 @@ Sections and fields (``*`` = required; defaults otherwise)
     ``interpolant`` ``"sibson"`` | ``"laplace"`` (default ``"sibson"``); ``integration``
     ``"sscni"`` (SCNI on sub-cells, default) | ``"scni"`` (one cell per node) | ``"gauss"``
     (``nem.choices.INTEGRATIONS``); ``gauss_order`` one of the degrees of
-    ``nem.solver.quadrature.TRIANGLE_DEGREES`` (1, 2, 4, 5; default 2); ``pressure``
+    ``nem.choices.TRIANGLE_DEGREES`` (1, 2, 4, 5; default 2); ``pressure``
     ``"node"`` | ``"triangle"`` (default ``"node"``); ``pressure_jump`` >= 0, δ of the
     pressure-jump stabilisation (default 0.01, node pressure only); ``alpha`` > 0, α-shape
     circumradius limit as a multiple of the nodal spacing (default 1.5);

@@ -25,6 +25,7 @@ from nem.choices import (
     PRESSURES,
     SMOOTHINGS,
     SPACINGS,
+    TRIANGLE_DEGREES,
     VISCOSITY_LAWS,
 )
 from nem.physics.closures import CLOSURES
@@ -40,7 +41,6 @@ from nem.scene.rules import (
     check,
     rule_field,
 )
-from nem.solver.quadrature import TRIANGLE_DEGREES
 from nem.solver.timestep import (
     DT_MIN_FRACTION,
     MAX_STEP_SPACINGS,

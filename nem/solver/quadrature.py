@@ -22,6 +22,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.special import roots_jacobi
 
+from nem.choices import TRIANGLE_DEGREES
+
 _A4, _B4 = 0.445948490915965, 0.091576213509771
 _W4A, _W4B = 0.223381589678011, 0.109951743655322
 
@@ -63,7 +65,6 @@ _TRIANGLE_RULES: dict[int, tuple[NDArray, NDArray]] = {
         np.array([0.225] + [_W5A] * 3 + [_W5B] * 3),
     ),
 }
-TRIANGLE_DEGREES = tuple(_TRIANGLE_RULES)
 
 
 def triangle_rule(degree: int) -> tuple[NDArray, NDArray]:
