@@ -12,6 +12,9 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 LOCK   := requirements/lock.txt
+# the optional extra `remesh` (gmsh, GPL: docs/ale_remesh.md); REMESH=0 leaves it out
+LOCK_REMESH := requirements/lock-remesh.txt
+REMESH ?= 1
 QUICK  ?=
 WORKERS ?=
 SCHEDULER ?=
@@ -24,10 +27,11 @@ install: $(STAMP)
 
 # Installs come from the lock (exact versions, hashes checked), so a fresh machine gets what the
 # suite was last run green with; the project itself is installed on top without resolving again.
-$(STAMP): pyproject.toml $(LOCK)
+$(STAMP): pyproject.toml $(LOCK) $(LOCK_REMESH)
 	sh viz/install_system_deps.sh
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --require-hashes --no-deps -r $(LOCK)
+	$(if $(filter 1,$(REMESH)),$(PY) -m pip install --require-hashes --no-deps -r $(LOCK_REMESH))
 	$(PY) -m pip install --no-deps --no-build-isolation -e .
 	$(PY) -m nem.kernels  # compile the numba kernels now, not in the first run
 	touch $(STAMP)

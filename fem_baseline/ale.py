@@ -28,11 +28,11 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 from scipy.sparse.linalg import spsolve
-from scipy.spatial import cKDTree
 from skfem import Basis, ElementTriP1, MeshTri, asm
 from skfem.models.poisson import laplace
 
 from fem_baseline.options import SMOOTHINGS
+from fem_baseline.transfer import interpolate_p1
 
 __all__ = ["SMOOTHINGS", "boundary_vertices", "mesh_velocity", "move_mesh", "interpolate_p1"]
 
@@ -106,33 +106,3 @@ def move_mesh(
     w, fixed = mesh_velocity(mesh, v, window)
     w = _extend(mesh, w, fixed, smoothing)
     return replace(mesh, doflocs=mesh.p + dt * w.T), w
-
-
-def interpolate_p1(
-    mesh: MeshTri, values: NDArray[np.float64], points: NDArray[np.float64]
-) -> NDArray[np.float64]:
-    """Linear interpolation of vertex ``values`` (n, ...) at ``points`` (m, 2) on ``mesh``.
-
-    A point outside the mesh (a departure point that left the domain through round-off or a
-    boundary that moved) takes its barycentric coordinates clipped to the nearest candidate
-    triangle, i.e. a value from that triangle's closure.
-    """
-    p, t = mesh.p, mesh.t
-    tree = cKDTree(p[:, t].mean(axis=1).T)
-    # Eight nearest centroids contain the enclosing triangle on the meshes made here.
-    _, cand = tree.query(points, k=min(8, t.shape[1]))
-    cand = np.atleast_2d(cand)
-    a, b, c = p[:, t[0, cand]], p[:, t[1, cand]], p[:, t[2, cand]]
-    det = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
-    dx, dy = points[:, 0][:, None] - a[0], points[:, 1][:, None] - a[1]
-    l1 = (dx * (c[1] - a[1]) - dy * (c[0] - a[0])) / det
-    l2 = ((b[0] - a[0]) * dy - (b[1] - a[1]) * dx) / det
-    lam = np.stack([1 - l1 - l2, l1, l2])  # (3, m, k)
-    best = np.argmax(lam.min(axis=0), axis=1)  # the candidate the point is most inside
-    rows = np.arange(points.shape[0])
-    lam = np.clip(lam[:, rows, best], 0.0, None)
-    lam /= lam.sum(axis=0)
-    tri = t[:, cand[rows, best]]
-    flat = values.reshape(values.shape[0], -1)
-    out = sum(lam[k][:, None] * flat[tri[k]] for k in range(3))
-    return out.reshape((points.shape[0],) + values.shape[1:])

@@ -10,3 +10,6 @@ does not import scikit-fem.
 MESH_KINDS: tuple[str, ...] = ("structured", "criss-cross")
 #: Extensions of the boundary motion to the interior (``fem_baseline.ale``).
 SMOOTHINGS: tuple[str, ...] = ("laplacian", "harmonic")
+#: Default smallest angle [deg] below which ``fem.remesh`` remeshes (``fem_baseline.stepper``):
+#: gmsh's Frontal–Delaunay meshes stay above it wherever the boundary spacing allows.
+REMESH_MIN_ANGLE: float = 15.0

@@ -3,11 +3,15 @@
 Per step (DESIGN §4): velocity gradient L at the vertices from the current solution; mesh moved
 with the material on its boundary and smoothed inside (``fem_baseline.ale``); orientation carried
 with v − v_mesh and updated by ``nem.physics.orientation.step``; Basis rebuilt and the Stokes
-problem re-solved on the moved mesh. No remeshing: an inverted element or a non-finite solution
-refuses the step (``nem.errors.StepRejected``, the state restored), which stops a fixed-Δt run
-and makes an adaptive one retry smaller until ``time.dt_min``; the mesh quality is recorded
-every step. ``propose_dt`` applies the same criteria as the NEM stepper (``nem.solver.timestep``:
-shear, displacement against the shortest edge at each vertex, orientation) on the vertices.
+problem re-solved on the moved mesh. An inverted element or a non-finite solution refuses the
+step (``nem.errors.StepRejected``, the state restored), which stops a fixed-Δt run and makes an
+adaptive one retry smaller until ``time.dt_min``; the mesh quality is recorded every step. With
+``fem.remesh`` the domain is remeshed (``fem_baseline.remesh``: same boundary polygon) when the
+step's mesh falls below ``fem.remesh_min_angle``, and before a move that would invert a triangle
+is given up; a (and with inertia the velocity) is carried over by interpolation
+(``fem_baseline.transfer``); the step records count, time and the transfer's changes.
+``propose_dt`` applies the same criteria as the NEM stepper (``nem.solver.timestep``: shear,
+displacement against the shortest edge at each vertex, orientation) on the vertices.
 
 With ``[inertia] enabled`` the solve carries ρ (∂v/∂t|_χ + ((v − w)·∇)v) (``fem_baseline.inertia``):
 the velocity DOFs move with the mesh between steps, the step-0 velocity is the scene's initial
@@ -17,6 +21,7 @@ a sphere off the plate is meshed from the NEM's ring layout (``mesh_sphere``).
 
 from __future__ import annotations
 
+import time
 from dataclasses import replace
 
 import numpy as np
@@ -29,6 +34,7 @@ from fem_baseline.mesh import mesh_profile, mesh_sphere, plate_facets
 from fem_baseline.pairs import get_pair
 from fem_baseline.quality import mesh_quality, signed_areas
 from fem_baseline.stokes import StokesSolution, solve_stokes
+from fem_baseline.transfer import carried, transfer_changes, transfer_dofs, transferred_history
 from nem import exact
 from nem.errors import BlowUp, StepRejected
 from nem.geometry.boundary import edge_spacing, on_line, plate_and_axis
@@ -48,6 +54,17 @@ __all__ = ["BOUNDARY_FLAGS", "FemStepper", "grid_for_nodes"]
 
 # Bitmask written as point_data["boundary"].
 BOUNDARY_FLAGS: dict[str, int] = {"plate": 1, "axis": 2, "free": 4, "lateral": 8}
+#: a mesh that its own remesh left below ``fem.remesh_min_angle`` (a boundary corner sharper than
+#: the threshold allows no better) is remeshed again once its smallest angle has fallen by this
+#: factor below what that remesh reached, not at every step
+REPEAT_FACTOR = 0.9
+#: the step record of ``fem.remesh``: count, total wall time [s], the last transfer's relative
+#: changes of ∫a dV (largest component, against ∫ tr a dV) and of the volume
+NO_REMESH = {"n_remesh": 0, "remesh_s": 0.0, "remesh_a_change": 0.0, "remesh_volume_change": 0.0}
+
+
+class _Inverted(BlowUp):
+    """A move that inverts a triangle (``fem.remesh`` remeshes and tries the move again)."""
 
 
 def grid_for_nodes(nodes: int, R: float, mean_height: float, kind: str) -> tuple[int, int]:
@@ -95,6 +112,8 @@ class FemStepper:
         self.a = np.broadcast_to(np.eye(3) / 3, (mesh.nvertices, 3, 3)).copy()
         self.solution: StokesSolution | None = None
         self.linear = LinearSolver(scene.solver.linear)  # warm start and AMG reuse across steps
+        self.remesh_record = dict(NO_REMESH)
+        self.remesh_quality = np.inf  # the smallest angle the last remesh reached [deg]
 
     # -- driver protocol -------------------------------------------------------------------
     def header(self) -> dict:
@@ -106,6 +125,8 @@ class FemStepper:
                 "mesh": self.scene.fem.mesh,
                 "smoothing": self.scene.fem.smoothing,
                 "penalty": self.scene.fem.penalty,
+                "remesh": self.scene.fem.remesh,
+                "remesh_min_angle": self.scene.fem.remesh_min_angle,
                 "n_vertices": int(self.mesh.nvertices),
                 "n_triangles": int(self.mesh.nelements),
             },
@@ -152,6 +173,9 @@ class FemStepper:
             "history",
             "vertex_history",
             "gradient_history",
+            "linear",
+            "remesh_record",
+            "remesh_quality",
         )
         saved = {name: getattr(self, name) for name in names}
         try:
@@ -162,6 +186,22 @@ class FemStepper:
             raise StepRejected(exc.reason, RETRY_FACTOR * dt) from exc
 
     def _step(self, dt: float) -> None:
+        remesh = self.scene.fem.remesh
+        count, on_plate = self.step_count, self.on_plate
+        try:
+            self._ale_step(dt)
+        except _Inverted:
+            if not remesh:
+                raise
+            self.step_count, self.on_plate = count, on_plate  # the move's only changes
+            self._remesh()
+            self._ale_step(dt)
+        if remesh:
+            q = mesh_quality(self.mesh.p, self.mesh.t).min_angle_deg
+            if q < self.scene.fem.remesh_min_angle and q < REPEAT_FACTOR * self.remesh_quality:
+                self._remesh()
+
+    def _ale_step(self, dt: float) -> None:
         self.step_count += 1
         sol = self.solution
         update, past = self.scene.time.position_update, self.vertex_history
@@ -225,6 +265,8 @@ class FemStepper:
             "solve_s": sol.diagnostics["solve_time"],
             **{k: sol.diagnostics[k] for k in LINEAR_RECORD},
         }
+        if self.scene.fem.remesh:
+            record.update(self.remesh_record)
         if self.scene.inertia.enabled:
             record["kinetic_energy"] = kinetic_energy(sol, self.scene.fluid.density)
         return Snapshot(
@@ -247,8 +289,48 @@ class FemStepper:
         new = self._land(new)
         n_bad = int(np.sum(signed_areas(new.p, new.t) <= 0))
         if n_bad:
-            raise BlowUp(f"inverted element at step {self.step_count} ({n_bad} triangles)")
+            raise _Inverted(f"inverted element at step {self.step_count} ({n_bad} triangles)")
         return new, w
+
+    def _remesh(self) -> None:
+        """Remesh the current domain (same boundary polygon), carry a, the plate vertices and
+        the histories over, and re-solve (with inertia: carry the velocity and pressure)."""
+        from fem_baseline.remesh import remesh  # gmsh: the optional extra, only when asked for
+
+        tic = time.perf_counter()
+        old, sol, a_old = self.mesh, self.solution, self.a
+        out = remesh(old)
+        new = out.mesh
+        a = carried(old, out, self.a)
+        on_plate = np.zeros(new.nvertices, dtype=bool)
+        on_plate[: out.s.size] = self.on_plate[out.ends].all(axis=0)  # both ends on the plate
+        self.mesh, self.a, self.on_plate = new, a, on_plate
+        self.linear = LinearSolver(self.scene.solver.linear)  # a new system: no AMG reuse
+        if self.history is not None:  # inertia: the velocity is state, carried, not solved
+            vb = Basis(new, self.pair.velocity_element, intorder=self.pair.intorder)
+            pb = vb.with_element(self.pair.pressure)
+            self.history = transferred_history(self.history, sol.velocity_basis, vb)
+            p = transfer_dofs(sol.pressure_basis, sol.p, pb)
+            u = self.history.current
+            self.solution = replace(sol, velocity_basis=vb, pressure_basis=pb, u=u, p=p)
+        else:
+            self.solution = self._solve(new, a)
+        for name, values in (
+            ("vertex_history", self.solution.velocity_at_vertices()),
+            ("gradient_history", self._flat_gradient(self.solution)),
+        ):
+            if (h := getattr(self, name)) is not None:
+                previous = None if h.previous is None else carried(old, out, h.previous)
+                setattr(self, name, VelocityHistory(values, previous, h.dt_previous))
+        self.remesh_quality = mesh_quality(new.p, new.t).min_angle_deg
+        a_change, volume_change = transfer_changes(old, new, a_old, a)
+        r = self.remesh_record
+        self.remesh_record = {
+            "n_remesh": r["n_remesh"] + 1,
+            "remesh_s": r["remesh_s"] + time.perf_counter() - tic,
+            "remesh_a_change": a_change,
+            "remesh_volume_change": volume_change,
+        }
 
     def _land(self, mesh: MeshTri) -> MeshTri:
         """Vertices at or below the plate (or on it by the boundary rule) are put on z = 0 and

@@ -79,6 +79,10 @@ MALFORMED = [
     (variant(nem={"carried_region": True}), "nem.carried_region"),  # needs spacing = "local"
     (variant(fem={"mesh": "hex"}), "fem.mesh"),
     (variant(fem={"penalty": -0.1}), "fem.penalty"),
+    (variant(fem={"remesh": "yes"}), "fem.remesh"),
+    (variant(fem={"remesh_min_angle": -5.0}), "fem.remesh_min_angle"),
+    (variant(fem={"remesh_min_angle": 0.0}), "fem.remesh_min_angle"),
+    (variant(fem={"remesh_min_angle": 61.0}), "fem.remesh_min_angle"),
     (variant(time__steps=0), "time.steps"),
     (variant(time__steps=2.5), "time.steps"),
     (variant(time__steps=30.0), "time.steps"),
@@ -121,6 +125,14 @@ def test_error_message_names_value_rule_and_unit():
         parse_scene(variant(fluid__viscosity=-1.0), source="paper_drop.toml")
     assert str(caught.value) == (
         "scene paper_drop.toml: fluid.viscosity = -1.0 is not allowed: must be > 0 [Pa s]"
+    )
+
+
+def test_remesh_angle_message_gives_the_range():
+    with pytest.raises(SceneError) as caught:
+        parse_scene(variant(fem={"remesh": True, "remesh_min_angle": 75.0}), source="s.toml")
+    assert str(caught.value) == (
+        "scene s.toml: fem.remesh_min_angle = 75.0 is not allowed: must be > 0 and <= 60 [deg]"
     )
 
 

@@ -48,7 +48,9 @@ Sections and fields (``*`` = required; defaults otherwise)
 ``[fem]``
     ``mesh`` ``"structured"`` | ``"criss-cross"`` (default ``"structured"``); ``smoothing``
     ``"laplacian"`` | ``"harmonic"`` (default ``"laplacian"``); ``penalty`` >= 0, dimensionless
-    pressure-jump stabilisation factor of ``fem-p1p0-stab`` (default 0.05).
+    pressure-jump stabilisation factor of ``fem-p1p0-stab`` (default 0.05); ``remesh``
+    true | false (default false): ALE with remeshing by gmsh when the smallest angle falls below
+    ``remesh_min_angle`` in (0, 60] [deg] (default 15) or a move would invert a triangle.
 ``[time]`` *
     ``dt`` * [s] > 0 (the step; with ``adaptive`` the largest step); exactly one of ``steps``
     integer >= 1 or ``end`` [s] > 0 (a fixed-Δt run to ``end`` shortens its last step to land

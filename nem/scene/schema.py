@@ -16,7 +16,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from fem_baseline.options import MESH_KINDS, SMOOTHINGS
+from fem_baseline.options import MESH_KINDS, REMESH_MIN_ANGLE, SMOOTHINGS
 from nem.interp import INTERPOLANTS
 from nem.linalg import LINEAR_METHODS
 from nem.physics.closures import CLOSURES
@@ -258,13 +258,21 @@ class NemOptions(Section):
 
 @dataclass(frozen=True)
 class FemOptions(Section):
-    """Finite-element baseline choices."""
+    """Finite-element baseline choices.
+
+    ``remesh`` (ALE with remeshing, ``docs/ale_remesh.md``): when the moved mesh's smallest
+    angle falls below ``remesh_min_angle`` [deg], or a step's move would invert a triangle, the
+    domain is remeshed by gmsh keeping its boundary vertices (``fem_baseline.remesh``).
+    """
 
     SECTION: ClassVar[str] = "fem"
 
     mesh: str = rule_field(Choice(MESH_KINDS), default="structured")
     smoothing: str = rule_field(Choice(SMOOTHINGS), default="laplacian")
     penalty: float = rule_field(Number(ge=0), default=0.05)
+    remesh: bool = rule_field(Flag(), default=False)
+    # no triangle has a smallest angle above 60 deg (equilateral)
+    remesh_min_angle: float = rule_field(Number(gt=0, le=60, unit="deg"), default=REMESH_MIN_ANGLE)
 
 
 @dataclass(frozen=True)

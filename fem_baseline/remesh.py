@@ -1,0 +1,213 @@
+"""Remeshing of the FEM baseline's domain with gmsh, keeping every boundary vertex (ALE + remesh).
+
+The boundary of the moved mesh (its loops of boundary edges, counter-clockwise) is handed to gmsh
+as a polygon: one geometry point per boundary vertex, one straight line per boundary edge. gmsh's
+Frontal–Delaunay algorithm meshes it with P1 triangles whose target size at each boundary vertex
+is the mean length of its two boundary edges, extended inwards from the boundary; a boundary edge
+much longer than the sizes at its ends gets nodes on it. Every old boundary vertex stays, and the
+new ones lie on the straight edges, so the new mesh has exactly the old boundary polygon: its
+area and its volume 2π ∫ r dA (Pappus: a function of the polygon alone) are the old mesh's to
+round-off (``tests/test_remesh.py``). Boundary tags (plate, axis, free, lateral) go with
+the edges: a new boundary edge is (a piece of) an old one and takes its tag.
+
+gmsh (GPL-2.0-or-later, with an exception for Netgen, METIS, OpenCASCADE and ParaView) is the
+optional extra ``remesh`` (``docs/ale_remesh.md``); it is imported only when a remesh is asked for.
+
+References
+----------
+Geuzaine C., Remacle J.-F. (2009). Gmsh: a 3-D finite element mesh generator with built-in pre-
+and post-processing facilities. Int. J. Numer. Methods Eng. 79(11), 1309–1331.
+https://doi.org/10.1002/nme.2579
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from skfem import MeshTri
+
+from fem_baseline.quality import signed_areas
+from nem.errors import BlowUp
+
+__all__ = ["Remeshed", "boundary_loops", "remesh"]
+
+#: gmsh's 2-D algorithm number for Frontal–Delaunay (best triangle quality of its mesh generators)
+FRONTAL_DELAUNAY = 6
+
+
+@dataclass(frozen=True)
+class Remeshed:
+    """A new mesh of the same polygon and where its boundary vertices lie on the old one.
+
+    The new mesh's first ``s.size`` vertices are its boundary vertices; vertex k is
+    (1 − s_k) x_i + s_k x_j with (i, j) = ``ends[:, k]`` the old boundary edge it lies on
+    (s_k = 0: it is old vertex i itself).
+    """
+
+    mesh: MeshTri
+    ends: NDArray[np.int64]
+    s: NDArray[np.float64]
+
+    def kept(self) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        """(new, old) indices of the old boundary vertices the new mesh keeps (all of them)."""
+        new = np.flatnonzero(self.s == 0.0)
+        return new, self.ends[0, new]
+
+    def boundary_values(self, values: NDArray) -> NDArray:
+        """Old vertex ``values`` (n, ...) taken linearly along the edges to the new boundary
+        vertices (exactly the old values at the kept ones)."""
+        w = self.s.reshape((-1,) + (1,) * (values.ndim - 1))
+        return (1.0 - w) * values[self.ends[0]] + w * values[self.ends[1]]
+
+
+def boundary_loops(mesh: MeshTri) -> list[NDArray[np.int64]]:
+    """The closed loops of boundary vertices, each in the order of the triangles' orientation.
+
+    A boundary edge is a directed triangle edge whose reverse is no triangle's edge; with
+    counter-clockwise triangles the outer loop runs counter-clockwise and holes clockwise.
+    """
+    t = mesh.t
+    tails = np.concatenate([t[0], t[1], t[2]])
+    heads = np.concatenate([t[1], t[2], t[0]])
+    n = mesh.nvertices
+    directed = set((tails * n + heads).tolist())
+    reverse = heads * n + tails
+    on_boundary = np.array([r not in directed for r in reverse.tolist()])
+    nxt = dict(zip(tails[on_boundary].tolist(), heads[on_boundary].tolist(), strict=True))
+    loops = []
+    while nxt:
+        start = next(iter(nxt))
+        loop = [start]
+        v = nxt.pop(start)
+        while v != start:
+            loop.append(v)
+            v = nxt.pop(v)
+        loops.append(np.array(loop, dtype=np.int64))
+    return loops
+
+
+def _gmsh():
+    try:
+        import gmsh
+    except ImportError as exc:  # the optional extra is not installed
+        raise ImportError(
+            "fem.remesh = true needs gmsh: pip install 'nem-spincoat[remesh]' (or make install); "
+            "see docs/ale_remesh.md"
+        ) from exc
+    if not gmsh.isInitialized():
+        # no signal handler (runs in Dask worker threads too), no user configuration files
+        gmsh.initialize(readConfigFiles=False, interruptible=False)
+        gmsh.option.setNumber("General.Terminal", 0)
+    return gmsh
+
+
+def _fill(loops: list[NDArray[np.float64]], sizes: list[NDArray[np.float64]]):
+    """gmsh mesh of the polygon with the vertex ``loops`` (k, 2) and target ``sizes`` (k,).
+
+    Returns the node coordinates (m, 2), the triangles (3, nt) on them, and for each node the
+    polygon edge it lies on (index into the concatenated loops' edges, −1 inside) with its
+    parameter s along that edge (0 at the edge's first vertex); polygon vertices come first,
+    in loop order, with s = 0 on the edge they start.
+    """
+    gmsh = _gmsh()
+    gmsh.clear()
+    gmsh.model.add("remesh")
+    geo = gmsh.model.geo
+    curve_loops, points, lines = [], [], []
+    for xy, size in zip(loops, sizes, strict=True):
+        pts = [geo.addPoint(x, y, 0.0, h) for (x, y), h in zip(xy, size, strict=True)]
+        edges = [geo.addLine(pts[i], pts[(i + 1) % len(pts)]) for i in range(len(pts))]
+        curve_loops.append(geo.addCurveLoop(edges))
+        points.extend(pts)
+        lines.extend(edges)
+    surface = geo.addPlaneSurface(curve_loops)
+    geo.synchronize()
+    gmsh.option.setNumber("Mesh.Algorithm", FRONTAL_DELAUNAY)
+    gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
+    gmsh.model.mesh.generate(2)
+    tags, coords, _ = gmsh.model.mesh.getNodes()
+    xy = dict(zip(tags.tolist(), coords.reshape(-1, 3)[:, :2], strict=True))
+    order, edge, param = [], [], []  # gmsh numbers its nodes itself: ours, boundary first
+    for k, (ptag, line) in enumerate(zip(points, lines, strict=True)):
+        order.append(int(gmsh.model.mesh.getNodes(0, ptag)[0][0]))
+        edge.append(k)
+        param.append(0.0)
+        inner, _, s = gmsh.model.mesh.getNodes(1, line, includeBoundary=False)
+        ranked = np.argsort(s)
+        order.extend(inner[ranked].astype(int).tolist())
+        edge.extend([k] * inner.size)
+        param.extend(np.asarray(s)[ranked].tolist())
+    interior = sorted(set(xy) - set(order))
+    order.extend(interior)
+    edge.extend([-1] * len(interior))
+    param.extend([0.0] * len(interior))
+    index = np.full(int(tags.max()) + 1, -1, dtype=np.int64)
+    index[order] = np.arange(len(order))
+    types, _, nodes = gmsh.model.mesh.getElements(2, surface)
+    if list(types) != [2]:  # 2 = 3-node triangle
+        raise BlowUp(f"remesh: gmsh returned element types {list(types)}, expected triangles")
+    triangles = index[nodes[0].astype(np.int64)].reshape(-1, 3).T
+    points_xy = np.array([xy[tag] for tag in order])
+    gmsh.clear()
+    return points_xy, triangles, np.array(edge), np.array(param)
+
+
+def remesh(mesh: MeshTri) -> Remeshed:
+    """A quality P1 mesh of ``mesh``'s domain keeping its boundary vertices and tags.
+
+    The target size at a boundary vertex is the mean length of its two boundary edges; gmsh puts
+    nodes on a boundary edge much longer than the sizes at its ends (graded between them, where
+    the spacing jumps, as at a corner of a long and a short edge): they lie on the straight
+    edge, so the polygon, and with it the volume, is unchanged. Coordinates are scaled
+    to the unit box for gmsh (its tolerances are absolute); boundary nodes are then placed from
+    the old vertices exactly, x = (1 − s) x_i + s x_j on their edge (i, j).
+    """
+    p = mesh.p.T
+    loops = boundary_loops(mesh)
+    origin = p.min(axis=0)
+    scale = float(np.ptp(p, axis=0).max())
+    scaled, sizes = [], []
+    for loop in loops:
+        xy = (p[loop] - origin) / scale
+        length = np.linalg.norm(np.roll(xy, -1, axis=0) - xy, axis=1)
+        sizes.append(0.5 * (length + np.roll(length, 1)))  # mean of the edges at each vertex
+        scaled.append(xy)
+    nodes, triangles, edge, s = _fill(scaled, sizes)
+    tails = np.concatenate(loops)
+    heads = np.concatenate([np.roll(loop, -1) for loop in loops])
+    on_edge = edge >= 0
+    ends = np.vstack([tails[edge[on_edge]], heads[edge[on_edge]]])
+    # the parameter along the old edge, from gmsh's node projected on it (its own s is its own
+    # parametrisation), so the node is on the straight edge to round-off
+    d = p[ends[1]] - p[ends[0]]
+    x = origin + scale * nodes[on_edge]
+    s = np.where(s[on_edge] == 0.0, 0.0, np.sum((x - p[ends[0]]) * d, axis=1) / np.sum(d * d, 1))
+    s = np.clip(s, 0.0, 1.0)
+    boundary_xy = p[ends[0]] + s[:, None] * d
+    ends[1, s == 0.0] = ends[0, s == 0.0]  # an old vertex lies on itself alone
+    points = np.vstack([boundary_xy, origin + scale * nodes[~on_edge]])
+    if np.any(signed_areas(points.T, triangles) <= 0):
+        triangles = triangles[[0, 2, 1]]  # gmsh's orientation: make it counter-clockwise
+    if np.any(signed_areas(points.T, triangles) <= 0):
+        raise BlowUp("remesh: gmsh returned an inverted triangle")
+    new = MeshTri(np.ascontiguousarray(points.T), np.ascontiguousarray(triangles), sort_t=False)
+    return Remeshed(_tagged(new, mesh, ends), ends, s)
+
+
+def _tagged(new: MeshTri, old: MeshTri, ends: NDArray[np.int64]) -> MeshTri:
+    """``new`` with the old mesh's boundary tags: a new boundary edge takes the tag of the old
+    edge it is a piece of (the two old vertices its end points lie between)."""
+    n = old.nvertices
+    boundary = new.boundary_facets()
+    u, v = new.facets[:, boundary]
+    if max(u.max(), v.max()) >= ends.shape[1]:
+        raise BlowUp("remesh: a boundary edge of gmsh's mesh ends inside the domain")
+    carriers = np.vstack([ends[:, u], ends[:, v]])  # two old vertices between them
+    key = carriers.min(axis=0) * n + carriers.max(axis=0)
+    tags = {}
+    for name, facets in (old.boundaries or {}).items():
+        fa, fb = old.facets[:, facets]
+        tags[name] = boundary[np.isin(key, np.minimum(fa, fb) * n + np.maximum(fa, fb))]
+    return new.with_boundaries(tags)

@@ -1,0 +1,120 @@
+"""The remesh of the ALE baseline keeps the boundary polygon, and its transfer is exact where P1
+(P2) interpolation is: docs/ale_remesh.md, fem_baseline/remesh.py, fem_baseline/transfer.py."""
+
+import numpy as np
+import pytest
+
+pytest.importorskip("gmsh")
+
+from dataclasses import replace  # noqa: E402
+
+from skfem import Basis, ElementTriMini, ElementTriP2, ElementVector  # noqa: E402
+
+from fem_baseline.mesh import mesh_profile  # noqa: E402
+from fem_baseline.quality import mesh_quality, signed_areas  # noqa: E402
+from fem_baseline.remesh import boundary_loops, remesh  # noqa: E402
+from fem_baseline.transfer import integral_p1, interpolate_p1, transfer_dofs  # noqa: E402
+
+R, H = 3e-3, 1e-3
+
+
+def _distorted(nr: int, nz: int):
+    """A Gaussian-drop mesh whose vertices are sheared by a smooth map (the same at every
+    refinement), as an ALE motion leaves it: boundary vertices stay on the boundary."""
+    mesh = mesh_profile(lambda r: H * np.exp(-((r / 2e-3) ** 2)), R, nr, nz)
+    r, z = mesh.p
+    xi, zeta = r / R, z / mesh.p[1].max()
+    # radial shear vanishing on r = 0 and r = R, so the polygon's corners stay in place
+    dr = 0.3 * R * xi * (1 - xi) * zeta**2
+    moved = replace(mesh, doflocs=np.vstack([r + dr, z]))
+    assert np.all(signed_areas(moved.p, moved.t) > 0)
+    return moved
+
+
+def _volume(mesh):
+    return float(integral_p1(mesh, np.ones(mesh.nvertices)))
+
+
+def test_remesh_keeps_polygon_volume_and_tags():
+    old = _distorted(30, 8)
+    new = remesh(old)
+    m = new.mesh
+    # the boundary vertices are the old ones, bit for bit, and the volume is the polygon's
+    kept_new, kept_old = new.kept()
+    assert np.array_equal(m.p[:, kept_new], old.p[:, kept_old])
+    assert abs(_volume(m) / _volume(old) - 1) < 1e-13
+    assert np.all(signed_areas(m.p, m.t) > 0)
+    # every old boundary vertex is a new boundary vertex: the loops hold the same vertices
+    assert sorted(np.concatenate(boundary_loops(old))) == sorted(kept_old)
+    # nodes added on the boundary lie on its straight edges (collinear to round-off)
+    i, j = new.ends
+    x = m.p[:, : new.s.size]
+    cross = (old.p[0, j] - old.p[0, i]) * (x[1] - old.p[1, i])
+    cross -= (old.p[1, j] - old.p[1, i]) * (x[0] - old.p[0, i])
+    assert np.max(np.abs(cross)) < 1e-14 * R * R
+    # every tag covers the same stretch of boundary, the old vertices on it and the new between
+    for name, facets in old.boundaries.items():
+        old_vertices = set(old.facets[:, facets].ravel())
+        on_tag = np.unique(m.facets[:, m.boundaries[name]])
+        assert set(kept_old[np.isin(kept_new, on_tag)]) == old_vertices, name
+        assert set(new.ends[:, on_tag].ravel()) == old_vertices, name
+    # and the interior is a better mesh than the distorted one
+    assert mesh_quality(m.p, m.t).min_angle_deg > mesh_quality(old.p, old.t).min_angle_deg
+
+
+def test_transfer_reproduces_linear_a_exactly():
+    old = _distorted(20, 6)
+    new = remesh(old).mesh
+    rng = np.random.default_rng(3)
+    c = rng.normal(size=(3, 3, 3))  # a_ij = c0 + c1 r / R + c2 z / H
+
+    def a(p):
+        return c[0] + c[1] * (p[0] / R)[:, None, None] + c[2] * (p[1] / H)[:, None, None]
+
+    moved = interpolate_p1(old, a(old.p), new.p.T)
+    assert np.max(np.abs(moved - a(new.p))) < 1e-12 * np.abs(c).sum()
+
+
+def _smooth(p):
+    return np.cos(2.0 * p[0] / R) * np.exp(-p[1] / H)
+
+
+def test_transfer_conserves_integral_to_interpolation_error():
+    changes, bounds, errors = [], [], []
+    for n in (2, 4, 8):
+        old = _distorted(10 * n, 3 * n)
+        new = remesh(old).mesh
+        f_new = interpolate_p1(old, _smooth(old.p), new.p.T)
+        before, after = integral_p1(old, _smooth(old.p)), integral_p1(new, f_new)
+        changes.append(abs(after - before) / abs(before))
+        errors.append(np.max(np.abs(f_new - _smooth(new.p))))
+        # the change is of the size of the interpolation error: V max |f_new − f| / |∫ f|
+        bounds.append(_volume(old) * errors[-1] / abs(before))
+    # P1 interpolation is second order in h at the new vertices, and the change of ∫ follows
+    # it down within its bound (not monotonically: it is a sum of errors of both signs)
+    rates = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert np.all(rates > 1.8), (errors, rates)
+    assert np.all(np.array(changes) < np.array(bounds)), (changes, bounds)
+    assert changes[-1] < changes[0] / 4, changes
+
+
+@pytest.mark.parametrize("element", [ElementTriP2(), ElementTriMini()])
+def test_velocity_transfer_is_exact_in_the_element_space(element):
+    old = _distorted(12, 4)
+    new = remesh(old).mesh
+    vb_old = Basis(old, ElementVector(element))
+    vb_new = Basis(new, ElementVector(element))
+    if isinstance(element, ElementTriP2):  # a quadratic field, in both P2 spaces
+
+        def field(x):
+            return np.stack([(x[0] / R) ** 2 - x[0] * x[1] / (R * H), (x[1] / H) ** 2 + x[0] / R])
+
+    else:  # MINI holds the linear fields exactly
+
+        def field(x):
+            return np.stack([x[0] / R - 2 * x[1] / H, 1 + x[0] / R])
+
+    u = vb_old.project(field)
+    moved = transfer_dofs(vb_old, u, vb_new)
+    exact = vb_new.project(field)
+    assert np.max(np.abs(moved - exact)) < 1e-9
