@@ -7,6 +7,7 @@ import pytest
 pytest.importorskip("gmsh")
 
 from dataclasses import replace  # noqa: E402
+from pathlib import Path  # noqa: E402
 
 from skfem import Basis, ElementTriMini, ElementTriP2, ElementVector  # noqa: E402
 
@@ -118,3 +119,30 @@ def test_velocity_transfer_is_exact_in_the_element_space(element):
     moved = transfer_dofs(vb_old, u, vb_new)
     exact = vb_new.project(field)
     assert np.max(np.abs(moved - exact)) < 1e-9
+
+
+def _drop_60s(**fem):
+    from nem.scene import load_scene
+
+    scene = load_scene(Path(__file__).resolve().parents[1] / "scenes" / "paper_drop_60s.toml")
+    return scene.with_overrides({"time.end": 1.0, "output.vtk": False, **fem})
+
+
+@pytest.mark.slow
+def test_remeshed_drop_passes_where_the_plain_ale_inverts():
+    """The 60 s drop with P2–P1: plain ALE stops at an inverted element before t = 1 s; with
+    fem.remesh the run reaches it, each remesh keeping the volume to round-off."""
+    from fem_baseline.stepper import FemStepper
+    from nem.driver import run
+
+    plain_scene = _drop_60s()
+    plain = run(plain_scene, FemStepper(plain_scene, "fem-p2p1"), None, progress=False)
+    assert plain.status == "failed" and "inverted" in plain.reason
+    scene = _drop_60s(**{"fem.remesh": True})
+    remeshed = run(scene, FemStepper(scene, "fem-p2p1"), None, progress=False)
+    assert remeshed.status == "ok", remeshed.reason
+    last = remeshed.records[-1]
+    assert last["t"] == pytest.approx(1.0)
+    assert last["t"] > plain.records[-1]["t"]
+    assert last["n_remesh"] >= 1 and last["n_inverted"] == 0
+    assert all(abs(r["remesh_volume_change"]) < 1e-12 for r in remeshed.records)
