@@ -33,3 +33,6 @@ MESH_KINDS: tuple[str, ...] = ("structured", "criss-cross")
 SMOOTHINGS: tuple[str, ...] = ("laplacian", "harmonic")
 #: Viscosity laws η(c) of ``[evaporation] viscosity_law`` (``nem.thin_film.evaporation``).
 VISCOSITY_LAWS: tuple[str, ...] = ("constant", "exponential")
+#: Default smallest angle [deg] below which ``fem.remesh`` remeshes (``fem_baseline.stepper``):
+#: gmsh's Frontal–Delaunay meshes stay above it wherever the boundary spacing allows.
+REMESH_MIN_ANGLE: float = 15.0
