@@ -256,7 +256,7 @@ def test_does_a_rejected_nem_step_restore_the_state(monkeypatch):
 
 
 def test_is_a_step_whose_carried_boundary_crosses_itself_refused_and_undone(monkeypatch):
-    from nem.solver import stepper as stepper_module
+    from nem.solver import cloud_stepper as stepper_module
 
     scene = load_scene("scenes/paper_drop_60s.toml").with_overrides(
         {"geometry.nodes": 200, "suspension.Np": 0.0, "nem.carried_region": True}
@@ -360,7 +360,7 @@ def test_is_the_proposed_step_the_tightest_criterion_with_orientation_only_when_
 def test_is_a_solve_with_a_node_far_faster_than_the_step_before_refused(monkeypatch):
     import dataclasses
 
-    from nem.solver import stepper as stepper_module
+    from nem.solver import cloud_stepper as stepper_module
 
     scene = load_scene("scenes/paper_drop.toml").with_overrides({"geometry.nodes": 200})
     stepper = NemStepper(scene)

@@ -98,7 +98,7 @@ def test_is_the_stokes_solve_untouched_without_inertia():
     scene = load_scene("scenes/paper_drop.toml").with_overrides({"geometry.nodes": 120})
     stepper = NemStepper(scene)
     stepper.solve()
-    assert stepper._inertia_terms(None, None) == (None, None)
+    assert stepper._inertia_step(None, None) is None
     assert stepper.history is None and "kinetic_energy" not in stepper.snapshot().record
 
 

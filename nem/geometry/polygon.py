@@ -1,9 +1,9 @@
 """Closed polygons given as segments: which points they hold, and whether they cross themselves.
 
 A Lagrangian fluid's boundary carried by its nodes through one step is such a polygon (the last
-α-shape's boundary edges at the moved positions); ``nem.solver.stepper`` keeps the fluid inside
-it (``nem.carried_region``), the predicate of the new domain in PFEM codes that filter the new
-Delaunay triangles by the advected last domain (Fernández et al. 2023, arXiv:2305.00228).
+α-shape's boundary edges at the moved positions); ``nem.solver.cloud_stepper`` keeps the fluid
+inside it (``nem.carried_region``), the predicate of the new domain in PFEM codes that filter the
+new Delaunay triangles by the advected last domain (Fernández et al. 2023, arXiv:2305.00228).
 """
 
 from __future__ import annotations

@@ -1,7 +1,8 @@
 """The cloud's edits in a step: node insertion and removal applied to the stepper's state.
 
 ``nem.solver.cloud`` plans them (pure functions of arrays); :class:`CloudEdits` carries them out
-on the per-node arrays of ``nem.solver.stepper.NemStepper``, which inherits it. It reads the
+on the per-node arrays of the cloud layer, ``nem.solver.cloud_stepper.CloudStepper``, which
+inherits it. It reads the
 stepper's ``scene``, ``nodes``, ``target``, ``a``, ``layers``, ``inside``, the boundary masks
 ``on_plate``, ``on_axis``, ``on_lateral``, the step's carried boundary ``region``
 (``nem.carried_region``) and what the nodes carry of the last solves (``HISTORIES``), and

@@ -1,6 +1,6 @@
 """Plate contact of the NEM nodes: a node that reaches the plate lands on it and sticks.
 
-Used by ``nem.solver.stepper`` after each explicit position update (DESIGN §3, impact).
+Used by ``nem.solver.cloud_stepper`` after each explicit position update (DESIGN §3, impact).
 """
 
 from __future__ import annotations
