@@ -13,6 +13,9 @@ SOLVERS: dict[str, str] = {
     "fem-p1p0-stab": "fem_baseline.stepper:FemStepper",
     "fem-p2p1": "fem_baseline.stepper:FemStepper",
     "fem-mini": "fem_baseline.stepper:FemStepper",
+    # finite elements on the NEM's own Lagrangian cloud, re-triangulated every step
+    "pfem-p2p1": "fem_baseline.pfem:PfemStepper",
+    "pfem-mini": "fem_baseline.pfem:PfemStepper",
 }
 
 

@@ -20,6 +20,7 @@ import numpy as np
 
 from nem.scene import Scene
 from nem.solver.stepper import NemStepper
+from nem.solvers import make_stepper
 from verification.fits import loglog_slope
 
 
@@ -35,8 +36,11 @@ class FreeFall:
     position_error: float  # max |Δz − (U t − g t²/2)| / R₀ of the mean displacement
 
 
-def free_fall(scene: Scene, nodes: int, steps: int, position_update: str) -> FreeFall:
-    """Run ``steps`` steps of ``scene`` with the drop a radius above the plate (no contact)."""
+def free_fall(
+    scene: Scene, nodes: int, steps: int, position_update: str, solver: str = "nem"
+) -> FreeFall:
+    """Run ``steps`` steps of ``scene`` with the drop a radius above the plate (no contact),
+    with a cloud ``solver`` (``nem.solvers``: NEM or PFEM)."""
     scene = scene.with_overrides(
         {
             "geometry.nodes": nodes,
@@ -48,7 +52,7 @@ def free_fall(scene: Scene, nodes: int, steps: int, position_update: str) -> Fre
     g, u, dt, big = scene.fluid.gravity, scene.initial.velocity_z, scene.time.dt, scene.geometry
     if abs(u) * steps * dt + 0.5 * g * (steps * dt) ** 2 >= big.gap:
         raise ValueError("the free-fall run would reach the plate: fewer steps")
-    stepper = NemStepper(scene)
+    stepper = make_stepper(scene, solver)
     stepper.solve()
     start = stepper.nodes.copy()
     worst = np.zeros(4)

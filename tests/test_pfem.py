@@ -1,0 +1,139 @@
+"""PFEM (``fem_baseline.pfem``): finite-element pairs on the Lagrangian cloud's triangles.
+
+Against mathematics: the EBP flat film at step 0 (its velocity is cubic, r z² and z³, so P2–P1
+converges at O(h³) in L² and MINI at O(h²)), a non-polynomial manufactured field on fixed
+clouds for each pair, the volume the cloud layer's correction keeps on a short adaptive spin,
+and the paper drop run through with the cloud's insertion and removal.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fem_baseline import solve_stokes
+from fem_baseline.pfem import PfemStepper, cloud_mesh
+from nem import exact
+from nem.driver import run
+from nem.geometry import alpha_shape
+from nem.geometry.boundary import rectangle_sides
+from nem.scene import load_scene
+from nem.solvers import SOLVERS, make_stepper
+from verification import norms
+from verification.study_impact import checks
+
+pytest.importorskip("sympy")
+
+from verification.manufactured import manufactured  # noqa: E402
+
+PAIRS = ("pfem-p2p1", "pfem-mini")
+#: Velocity L² and H¹ rates of each pair (P2: 3, 2; P1 + bubble: 2, 1).
+RATES = {"pfem-p2p1": (3.0, 2.0), "pfem-mini": (2.0, 1.0)}
+
+
+def test_are_the_pfem_solvers_registered():
+    assert set(PAIRS) <= set(SOLVERS)
+    scene = load_scene("scenes/flat_film.toml").with_overrides({"geometry.nodes": 60})
+    assert all(make_stepper(scene, name).name == name for name in PAIRS)
+
+
+def _film_errors(solver: str, nodes: int) -> np.ndarray:
+    """Relative velocity L² and H¹ errors of step 0 of the flat-film scene against EBP."""
+    scene = load_scene("scenes/flat_film.toml").with_overrides({"geometry.nodes": nodes})
+    stepper = PfemStepper(scene, solver=solver)
+    stepper.solve()
+    f, g = scene.fluid, scene.geometry
+    ex = exact.flat_film(g.height, eta=f.viscosity, density=f.density, omega=f.omega)
+    fem = stepper.solution.fem
+    err = norms.errors(fem, ex)
+    ref = norms.exact_norms(fem.cells, ex)
+    return np.array(
+        [err["velocity_l2"] / ref["velocity_l2"], err["velocity_h1"] / ref["velocity_h1"]]
+    )
+
+
+@pytest.mark.parametrize("solver", PAIRS)
+def test_does_pfem_converge_to_the_flat_film_at_step_zero(solver):
+    # the cloud's grid at about 4× the nodes each time: h halves
+    coarse, fine = _film_errors(solver, 60), _film_errors(solver, 240)
+    observed = np.log2(coarse / fine)
+    # 0.3 below theory: the coarse cloud (3 to 6 layers) is not yet asymptotic
+    assert np.all(observed > np.array(RATES[solver]) - 0.3), observed
+
+
+def _manufactured_errors(pair: str, nz: int) -> np.ndarray:
+    """Relative velocity L² and H¹ errors of ``pair`` on the α-shape triangles of a jittered
+    grid of [0, 1]² against the non-polynomial field of ``verification.manufactured``, Newtonian:
+    with N_p > 0 the orientation enters as P1 at the vertices (as in the ALE FEM), an O(h²)
+    error in the stress that caps P2–P1 at second order."""
+    mms = manufactured(0.0)
+    ex = mms.exact
+    grid = np.linspace(0.0, 1.0, nz + 1)
+    nodes = np.array([(r, z) for r in grid for z in grid])
+    side = rectangle_sides(nodes, 1.0, 1.0)
+    inner = ~np.logical_or.reduce(list(side.values()))
+    rng = np.random.default_rng(3)
+    nodes[inner] += rng.uniform(-0.2, 0.2, (int(inner.sum()), 2)) / nz
+    domain = alpha_shape(nodes, 1.5)
+    mesh = cloud_mesh(nodes, domain.triangles, side["plate"], side["axis"], side["lateral"])
+    sol = solve_stokes(
+        mesh,
+        pair,
+        eta=mms.eta,
+        body_force=mms.body_force,
+        dirichlet={"plate": ex.velocity, "lateral": ex.velocity},
+        traction={"free": ex.traction},
+    )
+    assert sol.ok, sol.diagnostics
+    err, ref = norms.errors(sol, ex), norms.exact_norms(sol.cells, ex)
+    return np.array(
+        [err["velocity_l2"] / ref["velocity_l2"], err["velocity_h1"] / ref["velocity_h1"]]
+    )
+
+
+@pytest.mark.parametrize("solver", PAIRS)
+def test_does_each_pair_converge_on_a_fixed_cloud_to_a_non_polynomial_field(solver):
+    pair = {"pfem-p2p1": "fem-p2p1", "pfem-mini": "fem-mini"}[solver]
+    coarse, fine = _manufactured_errors(pair, 4), _manufactured_errors(pair, 8)
+    observed = np.log2(coarse / fine)
+    assert np.all(observed > np.array(RATES[solver]) - 0.3), observed
+    assert np.all(fine > 1e-8), fine  # no pair reproduces this field
+
+
+def test_does_a_short_adaptive_pfem_spin_keep_its_volume_with_the_correction():
+    scene = load_scene("scenes/paper_drop_60s.toml").with_overrides(
+        {"geometry.nodes": 200, "time.end": 2.0, "output.vtk": False}
+    )
+    result = run(scene, PfemStepper(scene), None, progress=False)
+    assert result.status == "ok", result.reason
+    volume = np.array([r["volume"] for r in result.records])
+    corrected = [r["volume_corrected"] for r in result.records]
+    assert any(abs(c) > 0.0 for c in corrected)  # the correction acted
+    # the correction puts back the move's error to round-off; what is left is the α-shape's
+    # and the removal's (each bounded by REMOVAL_VOLUME_RTOL = 1e-4 per removal)
+    assert np.max(np.abs(volume / volume[0] - 1.0)) < 1e-3
+
+
+@pytest.mark.parametrize("solver", PAIRS)
+def test_does_a_pfem_drop_fall_freely_to_round_off(solver):
+    # a uniform velocity is in every pair's space and carries no stress; the consistent mass
+    # matrix times the P1-interpolated carried velocity is exact on it: v = U − g t at every
+    # vertex and a rigid translation, to round-off. Round-off here is κ ε of the saddle-point
+    # system (fem_baseline.stokes does not rescale the pressure as the NEM solve does), well
+    # below 1e-9; a wrong inertia term (lumped P2 mass, carried midside values) is off by
+    # O(g Δt / |U|), orders of magnitude above it
+    scene = load_scene("scenes/drop_impact.toml")
+    fall = checks.free_fall(scene, 150, 4, "midpoint", solver)
+    assert max(fall.velocity_error, fall.radial_velocity, fall.shape_change) <= 1e-9
+    assert fall.position_error <= 1e-9
+
+
+@pytest.mark.slow
+def test_does_the_paper_drop_run_its_30_steps_with_pfem_p2p1():
+    scene = load_scene("scenes/paper_drop.toml").with_overrides({"output.vtk": False})
+    result = run(scene, make_stepper(scene, "pfem-p2p1"), None, progress=False)
+    assert result.status == "ok", result.reason
+    assert result.steps_done == 30
+    first, last = result.records[0], result.records[-1]
+    assert last["h_axis"] < first["h_axis"]  # the drop thins at the centre
+    assert abs(last["volume"] / first["volume"] - 1.0) < 1e-2
