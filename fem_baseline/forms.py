@@ -20,8 +20,9 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
+import scipy.sparse as sp
 from numpy.typing import NDArray
-from skfem import BilinearForm, LinearForm
+from skfem import BilinearForm, CellBasis, LinearForm
 from skfem.element import DiscreteField
 
 from nem.physics import constitutive, kinematics
@@ -30,6 +31,7 @@ __all__ = [
     "strain_rate",
     "strain_vector",
     "viscous",
+    "viscous_matrix",
     "divergence",
     "body_force",
     "traction",
@@ -84,6 +86,23 @@ def viscous(eta: float, Np: float, closure: str = "quadratic") -> BilinearForm:
         return term * w.x[0]
 
     return viscous
+
+
+def viscous_matrix(vb: CellBasis, C: NDArray[np.float64]) -> sp.csr_matrix:
+    """The ``viscous`` form's matrix ∫ c(w)ᵀ C c(u) r dΩ assembled in one contraction.
+
+    ``C`` is ``constitutive.viscosity_matrix`` at the quadrature points, components first,
+    shape (4, 4, nel, nqp) (or (4, 4, 1, 1) where it is uniform). The strain vectors c of the
+    local basis functions are formed once per assembly, not once per pair of them as scikit-fem
+    evaluates a form: the same integral (tests/test_fem_stokes.py compares the two).
+    """
+    x = np.asarray(vb.global_coordinates())
+    c = np.stack([strain_vector(phi[0], x) for phi in vb.basis])  # (nb, 4, nel, nqp)
+    local = np.einsum("ikeq,kleq,jleq,eq->ije", c, C, c, vb.dx * x[0], optimize=True)
+    dofs = vb.element_dofs  # (nb, nel)
+    rows = np.broadcast_to(dofs[:, None, :], local.shape)
+    cols = np.broadcast_to(dofs[None, :, :], local.shape)
+    return sp.csr_matrix((local.ravel(), (rows.ravel(), cols.ravel())), shape=(vb.N, vb.N))
 
 
 @BilinearForm

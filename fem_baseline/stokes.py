@@ -276,19 +276,17 @@ def solve_stokes(
     t0 = time.perf_counter()
     vb = Basis(mesh, pair.velocity_element, intorder=pair.intorder)
     pb = vb.with_element(pair.pressure)
-    kwargs = {}
     if Np:
         if a is None:
             raise ValueError("Np > 0 needs the orientation a at the vertices")
         p1 = vb.with_element(ElementTriP1())
         aq = np.stack([np.asarray(p1.interpolate(a[:, i, j])) for i in range(3) for j in range(3)])
         aq = np.moveaxis(aq, 0, -1).reshape(aq.shape[1:] + (3, 3))
-        if closure == "quadratic":
-            kwargs["a"] = aq
-        else:  # one closure evaluation per assembly, not per basis pair (forms.viscous)
-            C = constitutive.viscosity_matrix(aq, eta=eta, Np=Np, closure=closure)
-            kwargs["C"] = np.moveaxis(C, (-2, -1), (0, 1))
-    A = asm(forms.viscous(eta, Np, closure), vb, **kwargs)
+        C = constitutive.viscosity_matrix(aq, eta=eta, Np=Np, closure=closure)
+        C = np.moveaxis(C, (-2, -1), (0, 1))
+    else:
+        C = constitutive.viscosity_matrix(None, eta=eta, Np=0.0)[:, :, None, None]
+    A = forms.viscous_matrix(vb, C)
     B = -asm(forms.divergence, vb, pb)
     f = np.zeros(vb.N)
     if inertia is not None:

@@ -93,3 +93,30 @@ def test_flat_film_velocity_converges_at_the_expected_rate(pair, kind, rates):
 def test_plain_p1p0_locks_on_a_structured_mesh():
     coarse, fine = _film_errors("fem-p1p0", 2), _film_errors("fem-p1p0", 4)
     assert np.all(np.log2(coarse / fine) < 0.2), "P1–P0 structured was expected to lock"
+
+
+@pytest.mark.parametrize("Np, closure", [(0.0, "quadratic"), (7.0, "quadratic"), (7.0, "orw3")])
+@pytest.mark.parametrize("pair", ["fem-p2p1", "fem-mini"])
+def test_is_the_one_contraction_viscous_matrix_the_viscous_form(pair, Np, closure):
+    from skfem import Basis, ElementTriP1, asm
+
+    from fem_baseline import forms
+    from fem_baseline.pairs import get_pair
+    from nem.physics import constitutive
+
+    p = get_pair(pair)
+    vb = Basis(mesh_rectangle(R, H, 4, 3, "criss-cross"), p.velocity_element, intorder=p.intorder)
+    rng = np.random.default_rng(5)
+    n = rng.normal(size=(vb.mesh.nvertices, 3))
+    n /= np.linalg.norm(n, axis=1)[:, None]
+    a = 0.5 * np.eye(3) / 3 + 0.5 * n[:, :, None] * n[:, None, :]  # symmetric, unit trace
+    p1 = vb.with_element(ElementTriP1())
+    aq = np.stack([np.asarray(p1.interpolate(a[:, i, j])) for i in range(3) for j in range(3)])
+    aq = np.moveaxis(aq, 0, -1).reshape(aq.shape[1:] + (3, 3))
+    C = np.moveaxis(
+        constitutive.viscosity_matrix(aq, eta=ETA, Np=Np, closure=closure), (-2, -1), (0, 1)
+    )
+    kwargs = {"a": aq} if closure == "quadratic" else {"C": C}
+    form = asm(forms.viscous(ETA, Np, closure), vb, **kwargs).toarray()
+    fast = forms.viscous_matrix(vb, C).toarray()
+    assert np.abs(fast - form).max() <= 1e-12 * np.abs(form).max()
