@@ -17,6 +17,7 @@ from nem import exact
 from nem.driver import run
 from nem.geometry import alpha_shape
 from nem.geometry.boundary import rectangle_sides
+from nem.layout import initial_nodes
 from nem.scene import load_scene
 from nem.solvers import SOLVERS, make_stepper
 from verification import norms
@@ -137,3 +138,16 @@ def test_does_the_paper_drop_run_its_30_steps_with_pfem_p2p1():
     first, last = result.records[0], result.records[-1]
     assert last["h_axis"] < first["h_axis"]  # the drop thins at the centre
     assert abs(last["volume"] / first["volume"] - 1.0) < 1e-2
+
+
+def test_does_no_method_reproduce_the_distortion_studys_drop_node_field():
+    # part (c) of the distortion study: the non-polynomial field on a drop's nodes is
+    # reproduced by no method (errors well above round-off) and approximated by all (a method
+    # that missed a boundary condition would be off by O(1))
+    from verification.study_distortion.drop_nodes import METHODS, errors_on_nodes
+
+    geometry = load_scene("scenes/paper_drop.toml").with_overrides({"geometry.nodes": 150}).geometry
+    m = errors_on_nodes(initial_nodes(geometry), geometry.radius)
+    for key in METHODS:
+        assert m["status"][key] == "ok"
+        assert 1e-9 < m[key] < 1e-2, (key, m[key])

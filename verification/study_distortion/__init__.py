@@ -3,11 +3,10 @@
 (a) shear and (b) jitter of the flat-film rectangle: every method solves the flat-film problem
 (exact solution, ``verification.methods``) on the distorted nodes; FEM keeps its connectivity (the
 mesh is distorted), NEM re-triangulates (Delaunay / α-shape of the same nodes).
-(c) the nodes of an actual NEM paper-drop run at later steps: the flat-film velocity field is a
-polynomial solution of the same Stokes equations (body force ρω²r) on any domain resting on the
-plate, so it is imposed as a manufactured solution (no slip on the plate, v_r = 0 on the axis, its
-exact traction on the free surface) and NEM and FEM P2–P1 on the α-shape triangulation of the same
-nodes are measured against it.
+(c) the nodes of an actual NEM paper-drop run at later steps: a smooth non-polynomial Stokes
+field (``verification.study_distortion.drop_nodes``) is imposed on them as a manufactured
+solution, and NEM and the PFEM pairs (P2–P1, MINI) on the α-shape triangles of the same nodes
+are measured against it.
 (d) the paper drop itself with NEM and ALE FEM: mesh quality over time, failure, volume drift.
 """
 

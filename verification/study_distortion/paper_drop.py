@@ -8,15 +8,11 @@ from dataclasses import replace
 
 import numpy as np
 
-from fem_baseline import mesh_quality, solve_stokes
+from fem_baseline import mesh_quality
 from nem.driver import run as run_scene
-from nem.geometry.boundary import plate_and_axis
 from nem.scene import load_scene
-from nem.solver.problem import NemMethod, solve_on_nodes
 from nem.solvers import make_stepper
-from verification import norms
-from verification.infsup import mesh_from_domain
-from verification.study_distortion.problem import ETA, EXACT, centrifugal
+from verification.study_distortion.drop_nodes import METHODS, errors_on_nodes
 
 SOLVERS = ("nem", "fem-p1p0-stab", "fem-p2p1")
 DROP_STEPS = (0, 10, 20, 30)
@@ -46,46 +42,6 @@ class _Recorder:
         if step in self.keep:
             self.nodes[step] = np.array(snap.points, float)
         return snap
-
-
-def _manufactured_on_nodes(nodes: np.ndarray) -> dict:
-    """Flat-film field as manufactured solution on a drop's nodes: NEM and FEM P2–P1 errors."""
-    plate, axis = plate_and_axis(nodes)
-    zero = lambda r, z: (np.zeros_like(r), np.zeros_like(r))  # noqa: E731
-    res = solve_on_nodes(
-        nodes,
-        NemMethod("sibson", "scni", "node"),
-        eta=ETA,
-        body_force=centrifugal,
-        dirichlet=[(plate, 0, EXACT.velocity), (plate, 1, EXACT.velocity), (axis, 0, zero)],
-        traction=(~plate, EXACT.traction),
-    )
-    norm = norms.exact_norms(res.cells, EXACT)["velocity_l2"]  # the α-shape domain
-    mesh = mesh_from_domain(res.domain)
-    sol = solve_stokes(
-        mesh,
-        "fem-p2p1",
-        eta=ETA,
-        body_force=centrifugal,
-        dirichlet={"plate": EXACT.velocity},
-        traction={"free": EXACT.traction},
-    )
-    q = mesh_quality(mesh.p, mesh.t)
-    # NEM and FEM velocities at the shared vertices, relative to the largest exact speed
-    v_fem = sol.velocity_at_vertices()
-    used = np.unique(res.domain.triangles)
-    diff = np.abs(res.solution.velocity[used] - v_fem).max()
-    scale = np.abs(np.stack(EXACT.velocity(*nodes[used].T), 1)).max()
-    return {
-        "nem": norms.errors(res, EXACT)["velocity_l2"] / norm,
-        "nem_status": res.solution.info["status"],
-        "fem_p2p1": norms.errors(sol, EXACT)["velocity_l2"] / norm,
-        "fem_status": sol.status,
-        "min_angle": q.min_angle_deg,
-        "max_aspect": q.max_aspect,
-        "nem_fem_max_diff": float(diff / scale),
-        "n_nodes": len(used),
-    }
 
 
 def paper_drop(report, quick: bool) -> None:
@@ -185,51 +141,52 @@ for FEM (no remeshing). Volume drift = V(step)/V(0) − 1.
         """
 **(c) Node sets of the NEM paper-drop run** (steps """
         + ", ".join(str(s) for s in sorted(rec.nodes))
-        + """): on each, the flat-film field (h = 1 mm) is imposed as a manufactured solution (no
-slip on the plate, v_r = 0 on the axis, exact traction on the rest of the α-shape boundary,
-body force ρω²r) and NEM (Sibson SCNI) and FEM P2–P1 on the α-shape triangulation of the same
-nodes are measured against it (relative velocity L2 error on the α-shape), with the triangulation's
-quality and the largest NEM–FEM velocity difference at the shared nodes (relative to the largest
-exact speed). FEM here gets the best triangulation of the nodes (Delaunay), not an ALE mesh.
+        + """): on each, a smooth non-polynomial Stokes field (`verification.manufactured`,
+Newtonian: ψ = r² exp(−r²/2) sin(1 + z), p = cos(3r²/2) sin(2z), on the nodes scaled by the
+drop's radius) is imposed as a manufactured solution (its velocity on the plate, v_r = 0 on the
+axis, its traction on the rest of the α-shape boundary, its body force), which no method
+reproduces exactly. NEM (Sibson SCNI) and the PFEM pairs P2–P1 and MINI on the α-shape
+triangles of the same nodes are measured against it (relative velocity L2 error on the α-shape),
+with the triangulation's quality and the largest NEM–P2–P1 velocity difference at the shared
+nodes (relative to the largest exact speed). The finite elements get the same triangles NEM
+integrates on, re-triangulated from the moved nodes, not an ALE mesh.
 """
     )
     rows = []
     for step, nodes_k in sorted(rec.nodes.items()):
         tic = time.perf_counter()
-        m = _manufactured_on_nodes(nodes_k)
+        m = errors_on_nodes(nodes_k, scene.geometry.radius)
         print(
-            f"  distortion drop_nodes step {step}: nem {m['nem']:.3g} fem {m['fem_p2p1']:.3g} "
-            f"({time.perf_counter() - tic:.1f} s)",
+            f"  distortion drop_nodes step {step}: "
+            + " ".join(f"{k} {m[k]:.3g}" for k in METHODS)
+            + f" ({time.perf_counter() - tic:.1f} s)",
             file=sys.stderr,
             flush=True,
         )
-        for k in ("nem", "fem_p2p1", "min_angle", "max_aspect", "nem_fem_max_diff"):
+        for k in (*METHODS, "min_angle", "max_aspect", "nem_p2p1_max_diff"):
             report.figure(f"distortion.drop_nodes.step{step}.{k}", m[k])
         rows.append(
-            [step, m["n_nodes"], m["min_angle"], m["max_aspect"], m["nem"], m["nem_status"]]
-            + [m["fem_p2p1"], m["fem_status"], m["nem_fem_max_diff"]]
+            [step, m["n_nodes"], m["min_angle"], m["max_aspect"]]
+            + [x for k in METHODS for x in (m[k], m["status"][k])]
+            + [m["nem_p2p1_max_diff"]]
         )
     report.table(
-        [
-            "step",
-            "nodes",
-            "min angle",
-            "max aspect",
-            "NEM v L2",
-            "NEM status",
-            "FEM P2-P1 v L2",
-            "FEM status",
-            "max |v_NEM − v_FEM|",
-        ],
+        ["step", "nodes", "min angle", "max aspect"]
+        + [x for k in METHODS for x in (f"{k} v L2", f"{k} status")]
+        + ["max |v_NEM − v_P2P1|"],
         rows,
     )
     if len(rows) >= 2:
-        g_nem, g_fem = rows[-1][4] / rows[0][4], rows[-1][6] / rows[0][6]
-        report.figure("distortion.drop_nodes.nem.error_growth", g_nem)
-        report.figure("distortion.drop_nodes.fem_p2p1.error_growth", g_fem)
+        growth = {}
+        for i, k in enumerate(METHODS):
+            growth[k] = rows[-1][4 + 2 * i] / rows[0][4 + 2 * i]
+            report.figure(f"distortion.drop_nodes.{k}.error_growth", growth[k])
+        last = {k: rows[-1][4 + 2 * i] for i, k in enumerate(METHODS)}
+        best = min(last, key=last.get)
         report.text(
-            f"From step {rows[0][0]} to {rows[-1][0]} the NEM error changes by a factor "
-            f"{g_nem:.3g} and the FEM P2–P1 error (same nodes, same triangles) by {g_fem:.3g}; "
-            f"FEM P2–P1 is {'more' if rows[-1][6] < rows[-1][4] else 'less'} accurate than NEM "
-            f"on the last node set ({rows[-1][6]:.3g} vs {rows[-1][4]:.3g})."
+            f"From step {rows[0][0]} to {rows[-1][0]} the error changes by a factor "
+            + ", ".join(f"{growth[k]:.3g} ({k})" for k in METHODS)
+            + f"; on the last node set the most accurate is {best} ("
+            + ", ".join(f"{k} {last[k]:.3g}" for k in METHODS)
+            + ")."
         )
