@@ -8,6 +8,8 @@ and the paper drop run through with the cloud's insertion and removal.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -151,3 +153,15 @@ def test_does_no_method_reproduce_the_distortion_studys_drop_node_field():
     for key in METHODS:
         assert m["status"][key] == "ok"
         assert 1e-9 < m[key] < 1e-2, (key, m[key])
+
+
+def test_does_a_sweep_accept_the_pfem_solvers(tmp_path):
+    from nem.sweep.spec import load_sweep
+
+    spec = tmp_path / "pfem.toml"
+    spec.write_text(
+        f'scene = "{(Path(__file__).parents[1] / "scenes" / "paper_drop.toml").as_posix()}"\n'
+        'solvers = ["nem", "pfem-p2p1", "pfem-mini"]\n\n[grid]\n"geometry.nodes" = [120]\n'
+    )
+    sweep = load_sweep(spec)
+    assert {case.solver for case in sweep.cases} == {"nem", *PAIRS}

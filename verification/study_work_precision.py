@@ -3,8 +3,10 @@
 Three problems, every point a run of this report (runs shared with studies 3 and 4 when they ran
 in the same process are reused, not repeated):
 
-- ``flat_film_stationary``: one stationary solve of the EBP film (study 4's flat_film problem),
-  relative velocity L² error against the solve's wall time (assembly + solve);
+- ``manufactured_stationary``: one stationary solve of study 4's manufactured problem (the
+  non-polynomial N_p = 7 field of ``verification.manufactured`` on [0, 1]², which no method
+  reproduces: the polynomial EBP film favoured P2–P1), relative velocity L² error against the
+  solve's wall time (assembly + solve);
 - ``flat_film``: the time-dependent flat-film run (study 3), |h_axis/h_EBP − 1| at t_end against
   the wall time of the whole run;
 - ``drop``: a thin Gaussian drop (H/w = 0.1, to half the EBP crossing time), the centre height
@@ -26,6 +28,8 @@ from verification import study_ebp as ebp
 from verification.methods import METHODS
 
 TARGET = 1e-3
+#: Study 4's problem of the stationary work–precision points.
+STATIONARY = "manufactured"
 DROP_RATIO = 0.1
 
 
@@ -40,10 +44,10 @@ def _points(quick: bool) -> dict[str, dict[str, list[tuple[float, float]]]]:
     """problem -> method -> [(wall time, error)]."""
     pts: dict[str, dict[str, list[tuple[float, float]]]] = {}
     nz_list = conv.levels(quick)
-    pts["flat_film_stationary"] = {
+    pts[f"{STATIONARY}_stationary"] = {
         m: [
             (c["wall_s"], c["velocity_l2"])
-            for c in (conv.case("flat_film", m, nz) for nz in nz_list)
+            for c in (conv.case(STATIONARY, m, nz) for nz in nz_list)
         ]
         for m in METHODS
     }
@@ -66,10 +70,10 @@ def _points(quick: bool) -> dict[str, dict[str, list[tuple[float, float]]]]:
 
 
 def _quadrature_check(quick: bool) -> list[str]:
-    """flat_film_stationary values of the table that change under study 4's quadrature check."""
+    """Stationary values of the table that change under study 4's quadrature check."""
     moved = []
     for m in METHODS:
-        cases = [conv.case("flat_film", m, nz) for nz in conv.levels(quick)]
+        cases = [conv.case(STATIONARY, m, nz) for nz in conv.levels(quick)]
         base = [(c["wall_s"], c["velocity_l2"]) for c in cases]
         check = [(c["wall_s"], c["check"]["velocity_l2"]) for c in cases]
         a, b = min(e for _, e in base), min(e for _, e in check)
@@ -172,15 +176,15 @@ def run(report) -> None:
         )
     finest = conv.levels(report.quick)[-1]
     lines.append(
-        "- flat_film_stationary measures the velocity only; the relative pressure L² errors of "
-        f"the same solves at nz = {finest} (study 4): "
-        + ", ".join(f"{m} {conv.case('flat_film', m, finest)['pressure_l2']:.1e}" for m in METHODS)
+        f"- {STATIONARY}_stationary measures the velocity only; the relative pressure L² errors "
+        f"of the same solves at nz = {finest} (study 4): "
+        + ", ".join(f"{m} {conv.case(STATIONARY, m, finest)['pressure_l2']:.1e}" for m in METHODS)
         + "."
     )
     moved = _quadrature_check(report.quick)
-    report.figure("work_precision.flat_film_stationary.quadrature_check_changes", len(moved))
+    report.figure(f"work_precision.{STATIONARY}_stationary.quadrature_check_changes", len(moved))
     lines.append(
-        "- flat_film_stationary, quadrature check (study 4's: every error measured again with "
+        f"- {STATIONARY}_stationary, quadrature check (study 4's: every error measured again with "
         f"degree {conv.CHECK['degree']}): printed smallest errors and times to {TARGET:g} that "
         "change: " + ("; ".join(moved) if moved else "none") + "."
     )
