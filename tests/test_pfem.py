@@ -40,9 +40,11 @@ def test_are_the_pfem_solvers_registered():
     assert all(make_stepper(scene, name).name == name for name in PAIRS)
 
 
-def _film_errors(solver: str, nodes: int) -> np.ndarray:
+def _film_errors(solver: str, nodes: int, lateral: str) -> np.ndarray:
     """Relative velocity L² and H¹ errors of step 0 of the flat-film scene against EBP."""
-    scene = load_scene("scenes/flat_film.toml").with_overrides({"geometry.nodes": nodes})
+    scene = load_scene("scenes/flat_film.toml").with_overrides(
+        {"geometry.nodes": nodes, "geometry.lateral": lateral}
+    )
     stepper = PfemStepper(scene, solver=solver)
     stepper.solve()
     f, g = scene.fluid, scene.geometry
@@ -55,10 +57,11 @@ def _film_errors(solver: str, nodes: int) -> np.ndarray:
     )
 
 
+@pytest.mark.parametrize("lateral", ["exact_traction", "exact_velocity"])
 @pytest.mark.parametrize("solver", PAIRS)
-def test_does_pfem_converge_to_the_flat_film_at_step_zero(solver):
+def test_does_pfem_converge_to_the_flat_film_at_step_zero(solver, lateral):
     # the cloud's grid at about 4× the nodes each time: h halves
-    coarse, fine = _film_errors(solver, 60), _film_errors(solver, 240)
+    coarse, fine = _film_errors(solver, 60, lateral), _film_errors(solver, 240, lateral)
     observed = np.log2(coarse / fine)
     # 0.3 below theory: the coarse cloud (3 to 6 layers) is not yet asymptotic
     assert np.all(observed > np.array(RATES[solver]) - 0.3), observed
