@@ -16,6 +16,11 @@ and linear-solver layer): ``pfem-p2p1`` (Taylor–Hood) or ``pfem-mini`` (P1 + b
   vertex velocities (midside values the mean of the edge's ends, bubbles zero), and since the
   mesh moves with the fluid the Lagrangian ρ Dv/Dt has no convective term. The midside (and
   bubble) values of a solve are not carried: the next mesh has other edges.
+- Volume: the P2 velocity is quadratic along the boundary edges; its flux through them is what
+  its incompressibility sets to zero, and the vertices' straight move misses the midside part of
+  it, so with P2–P1 the cloud layer restores the volume after every move
+  (``time.volume_correction``, on whatever the scene says). MINI's bubbles vanish on the edges:
+  its move carries the discrete flux, as NEM's does.
 - Nodal velocity gradient: the lumped L² projection of the element gradients onto P1
   (``StokesSolution.velocity_gradient_at_vertices``), exact for a linear gradient (a quadratic
   velocity) where an area-weighted mean of element gradients is not.
@@ -33,7 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from skfem import Basis, CellBasis, MeshTri, asm
+from skfem import Basis, CellBasis, ElementTriP2, MeshTri, asm
 
 from fem_baseline.inertia import mass
 from fem_baseline.pairs import Pair, get_pair
@@ -107,9 +112,13 @@ class PfemDiscretisation:
     def __init__(self, pair: str | Pair, penalty: float = 0.05):
         self.pair = get_pair(pair)
         self.penalty = penalty
+        # P1 and MINI (its bubbles vanish on the edges) are linear along the boundary edges;
+        # P2 is not: the vertices' move misses the midside part of the boundary flux
+        self.linear_boundary = not isinstance(self.pair.velocity, ElementTriP2)
 
     def header(self) -> dict:
-        return {"pfem": {"pair": self.pair.name}}
+        volume = "the scene's" if self.linear_boundary else "every step"
+        return {"pfem": {"pair": self.pair.name, "volume_correction": volume}}
 
     def prepare(self, domain, *, gradients: bool) -> PfemOnCloud:
         """The α-shape's triangles (counter-clockwise) as the step's mesh (tagged at solve)."""

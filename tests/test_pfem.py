@@ -168,3 +168,21 @@ def test_does_a_sweep_accept_the_pfem_solvers(tmp_path):
     )
     sweep = load_sweep(spec)
     assert {case.solver for case in sweep.cases} == {"nem", *PAIRS}
+
+
+def test_does_p2p1_restore_the_volume_its_vertex_move_misses_on_an_impact():
+    # the impact scene asks for no volume correction; P2's boundary velocity is quadratic along
+    # the edges, so the cloud layer restores the volume after each move anyway (the MINI and
+    # NEM moves carry the discrete flux and follow the scene)
+    scene = load_scene("scenes/drop_impact.toml").with_overrides(
+        {"geometry.nodes": 300, "time.steps": 10, "output.vtk": False}
+    )
+    assert not scene.time.volume_correction
+    assert not PfemStepper(scene).discretisation.linear_boundary
+    assert PfemStepper(scene, solver="pfem-mini").discretisation.linear_boundary
+    result = run(scene, PfemStepper(scene), None, progress=False)
+    assert result.status == "ok", result.reason
+    volume = np.array([r["volume"] for r in result.records])
+    assert any(abs(r["volume_corrected"]) > 0.0 for r in result.records)
+    # what the correction leaves is the α-shape's and the removal's (1e-4 per removal)
+    assert np.max(np.abs(volume / volume[0] - 1.0)) < 1e-4

@@ -300,7 +300,7 @@ class CloudStepper(CloudEdits):
         # (Green: the signed volumes of its triangles; |A| would count an inverted one twice)
         moved = polygon_volume(self.nodes, start_domain.boundary_edges)
         self.cloud_record = cloud_record()
-        if self.scene.time.volume_correction:
+        if self.scene.time.volume_correction or not self.discretisation.linear_boundary:
             self._restore_volume(start, start_domain, moved)
         retired = self._advance_contact_line(start_domain)
         self._carry_region(start_domain, dt, start + dt * velocity)

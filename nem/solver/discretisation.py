@@ -131,7 +131,15 @@ class Prepared(Protocol):
 
 
 class Discretisation(Protocol):
-    """A Stokes discretisation the cloud layer composes (module doc)."""
+    """A Stokes discretisation the cloud layer composes (module doc).
+
+    ``linear_boundary``: the velocity is linear along every boundary edge, so the nodes' move
+    carries the discrete flux through the boundary and keeps the volume its incompressibility
+    keeps (to the order of the move). Where it is not (P2), the cloud layer restores the
+    volume after every move (``time.volume_correction``) whatever the scene says.
+    """
+
+    linear_boundary: bool
 
     def header(self) -> dict: ...
 

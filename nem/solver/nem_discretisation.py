@@ -32,6 +32,9 @@ from nem.solver.stokes import StokesSolution, solve_stokes, traction_vector
 class NemDiscretisation:
     """A NEM variant (``NemMethod``) as a discretisation of the cloud."""
 
+    # the α-NEM shape functions are linear along boundary edges (nem.solver.stokes)
+    linear_boundary = True
+
     def __init__(self, method: NemMethod):
         self.method = method
         self.shape = SHAPE_FUNCTIONS[method.interpolant]
