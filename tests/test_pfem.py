@@ -67,13 +67,8 @@ def test_does_pfem_converge_to_the_flat_film_at_step_zero(solver, lateral):
     assert np.all(observed > np.array(RATES[solver]) - 0.3), observed
 
 
-def _manufactured_errors(pair: str, nz: int) -> np.ndarray:
-    """Relative velocity L² and H¹ errors of ``pair`` on the α-shape triangles of a jittered
-    grid of [0, 1]² against the non-polynomial field of ``verification.manufactured``, Newtonian:
-    with N_p > 0 the orientation enters as P1 at the vertices (as in the ALE FEM), an O(h²)
-    error in the stress that caps P2–P1 at second order."""
-    mms = manufactured(0.0)
-    ex = mms.exact
+def _jittered_cloud(nz: int):
+    """A jittered grid of [0, 1]² (boundary nodes on their sides), its α-shape's tagged mesh."""
     grid = np.linspace(0.0, 1.0, nz + 1)
     nodes = np.array([(r, z) for r in grid for z in grid])
     side = rectangle_sides(nodes, 1.0, 1.0)
@@ -81,9 +76,36 @@ def _manufactured_errors(pair: str, nz: int) -> np.ndarray:
     rng = np.random.default_rng(3)
     nodes[inner] += rng.uniform(-0.2, 0.2, (int(inner.sum()), 2)) / nz
     domain = alpha_shape(nodes, 1.5)
-    mesh = cloud_mesh(nodes, domain.triangles, side["plate"], side["axis"], side["lateral"])
+    return cloud_mesh(nodes, domain.triangles, side["plate"], side["axis"], side["lateral"])
+
+
+def test_does_p2p1_on_a_cloud_reproduce_a_quadratic_stokes_field_to_round_off():
+    # v_z = r², v_r = 0, p = 1/2, f_z = −4 (η = 1): in the P2–P1 space, so exact on any
+    # triangles of the cloud with its tags (study 4's "quadratic" problem)
+    from verification.study_convergence import problem
+
+    ex = problem("quadratic").exact
     sol = solve_stokes(
-        mesh,
+        _jittered_cloud(4),
+        "fem-p2p1",
+        eta=1.0,
+        body_force=lambda r, z: (np.zeros_like(r), np.full_like(r, -4.0)),
+        dirichlet={"plate": ex.velocity, "lateral": ex.velocity},
+        traction={"free": ex.traction},
+    )
+    err, ref = norms.errors(sol, ex), norms.exact_norms(sol.cells, ex)
+    assert all(err[k] <= 1e-10 * ref[k] for k in norms.KEYS), err
+
+
+def _manufactured_errors(pair: str, nz: int) -> np.ndarray:
+    """Relative velocity L² and H¹ errors of ``pair`` on the α-shape triangles of a jittered
+    grid of [0, 1]² against the non-polynomial field of ``verification.manufactured``, Newtonian:
+    with N_p > 0 the orientation enters as P1 at the vertices (as in the ALE FEM), an O(h²)
+    error in the stress that caps P2–P1 at second order."""
+    mms = manufactured(0.0)
+    ex = mms.exact
+    sol = solve_stokes(
+        _jittered_cloud(nz),
         pair,
         eta=mms.eta,
         body_force=mms.body_force,
