@@ -116,12 +116,10 @@ def attainable_residual(matrix, x: NDArray, rhs: NDArray) -> float:
     """The smallest relative residual ‖b − Kx‖₂ / ‖b‖₂ that double precision can certify at x:
     ε ‖|K||x| + |b|‖₂ / ‖b‖₂, the size of the rounding of the residual's own evaluation (each
     entry a sum of products; Higham 2002, §3.1, and §12.1 on the residual in iterative
-    refinement; the worst-case factor m, the entries in a row, is left out: on the NEM system the
-    rounding of K x at a random x measured 0.37 of this floor).
-
-    Measured on the paper drop's first solve: ε ‖|K||x|‖ / ‖b‖ = 6.3e-13 at 10⁴ nodes, 6.3e-12
-    at 10⁵, 6.3e-11 at 10⁶, where GMRES stalls at a true residual of 1.4e-11, above the
-    tolerance rule's 1e-11 (``krylov_tolerance``) and below the floor.
+    refinement; the worst-case factor m, the entries in a row, is left out, as the rounding of
+    K x stays below this floor: ``tests/test_linalg.py::
+    test_is_the_round_off_floor_above_the_rounding_of_the_residual``). At 10⁶ nodes the floor
+    lies above the tolerance rule's (``krylov_tolerance``), so GMRES stalls there.
     """
     size = np.linalg.norm(abs(matrix) @ np.abs(x) + np.abs(rhs))
     norm = max(np.linalg.norm(rhs), np.finfo(float).tiny)
@@ -140,10 +138,9 @@ class LinearSolver:
     State kept between solves: the last solution (GMRES starts from it when the unknown count
     matches, else from zero) and the AMG hierarchy of the velocity block (reused while the
     velocity count matches and the iterations per decade of residual reduction stay within
-    ``REUSE_FACTOR`` of the fresh hierarchy's). Measured on the paper drop at 10⁴ nodes: the
-    warm start hardly changes the count (the old solution leaves a residual on the moved,
-    re-triangulated cloud that is mostly high-frequency); the reuse saves the setup, ~40 % of
-    a cold solve, at an unchanged count.
+    ``REUSE_FACTOR`` of the fresh hierarchy's). The reuse saves the AMG setup; the warm start
+    saves little on a moved, re-triangulated cloud, whose old solution leaves a mostly
+    high-frequency residual (``tests/test_linalg.py``, ``make bench``).
     """
 
     def __init__(self, method: str = "auto"):

@@ -145,8 +145,8 @@ class CloudEdits:
     def _drop_tearing_surface_nodes(self, n: int) -> None:
         """Undo the new nodes on free-surface edges (from index ``n`` on) if the α-shape of the
         enlarged cloud leaves a node out: a midpoint on the surface changes the Delaunay
-        triangles of its neighbours, and a surface node may lose all of them (seen at the rim of
-        a 300-node drop at t = 8 s). New nodes inside the fluid keep their triangles anyway.
+        triangles of its neighbours, and a surface node may lose all of them (at a rolled rim).
+        New nodes inside the fluid keep their triangles anyway.
         """
         domain = self._shape(self.nodes, self.target, self.inside)
         if not len(domain.orphans):
@@ -176,10 +176,8 @@ class CloudEdits:
         Only where the cloud follows the film (``nem.spacing = "local"``): s_z then measures the
         layer nearest the plate. With one spacing everywhere, a spreading lamella thinner than
         half of it lands node by node, each pulled back up to 1.2 spacings towards the contact
-        node, until the tip hangs with no plate node under it (the impact sweep at Re = 200 and
-        300 stopped at steps 22 and 47 by an α-shape orphan; without landings Re = 300 runs its
-        300 steps and Re = 200 stops at step 210, as it did before landings existed). Contact
-        there is ``contact.land``'s.
+        node, until the tip hangs with no plate node under it and the α-shape orphans it (the
+        impact's Reynolds sweep, ``impact.sweep.*``). Contact there is ``contact.land``'s.
         """
         if not self.spacing_rule.local:
             return np.zeros(0, dtype=np.intp)
@@ -204,7 +202,7 @@ class CloudEdits:
         the ``waiting`` nodes (``contact.land``) inside the fluid: such a node has reached the
         plate where a plate node already is, so it merges into it (left waiting above a
         stagnation point, nodes pile up on the axis until two nearly coincide and the solve goes
-        unstable: the quick impact run at t = 2.6 ms). A waiting free-surface node stays: the
+        unstable). A waiting free-surface node stays: the
         surface is its polygon. The ``retired`` contact nodes (``_advance_contact_line``) go too.
 
         Which one (an interior, plate or axis node; never a corner, never a free-surface node)
