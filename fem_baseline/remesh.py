@@ -1,11 +1,12 @@
 """Remeshing of the FEM baseline's domain with gmsh, keeping every boundary vertex (ALE + remesh).
 
 The boundary of the moved mesh (its loops of boundary edges, counter-clockwise) is handed to gmsh
-as a polygon: one geometry point per boundary vertex, one straight line per boundary edge. gmsh's
-Frontal–Delaunay algorithm meshes it with P1 triangles whose target size at each boundary vertex
-is the mean length of its two boundary edges, extended inwards from the boundary; a boundary edge
-much longer than the sizes at its ends gets nodes on it. Every old boundary vertex stays, and the
-new ones lie on the straight edges, so the new mesh has exactly the old boundary polygon: its
+as a polygon: one geometry point per boundary vertex, one straight line per boundary edge, each
+meshed with its two end points only (a transfinite curve of 2 nodes: nodes added on the boundary
+would be split again by every later remesh, a runaway of the vertex count). gmsh's
+Frontal–Delaunay algorithm fills the interior with P1 triangles whose target size at each
+boundary vertex is the mean length of its two boundary edges, extended inwards. The boundary
+vertices are the old ones, so the new mesh has exactly the old boundary polygon: its
 area and its volume 2π ∫ r dA (Pappus: a function of the polygon alone) are the old mesh's to
 round-off (``tests/test_remesh.py``). Boundary tags (plate, axis, free, lateral) go with
 the edges: a new boundary edge is (a piece of) an old one and takes its tag.
@@ -119,6 +120,8 @@ def _fill(loops: list[NDArray[np.float64]], sizes: list[NDArray[np.float64]]):
     for xy, size in zip(loops, sizes, strict=True):
         pts = [geo.addPoint(x, y, 0.0, h) for (x, y), h in zip(xy, size, strict=True)]
         edges = [geo.addLine(pts[i], pts[(i + 1) % len(pts)]) for i in range(len(pts))]
+        for line in edges:
+            geo.mesh.setTransfiniteCurve(line, 2)  # its two end points, no node in between
         curve_loops.append(geo.addCurveLoop(edges))
         points.extend(pts)
         lines.extend(edges)
@@ -157,12 +160,10 @@ def _fill(loops: list[NDArray[np.float64]], sizes: list[NDArray[np.float64]]):
 def remesh(mesh: MeshTri) -> Remeshed:
     """A quality P1 mesh of ``mesh``'s domain keeping its boundary vertices and tags.
 
-    The target size at a boundary vertex is the mean length of its two boundary edges; gmsh puts
-    nodes on a boundary edge much longer than the sizes at its ends (graded between them, where
-    the spacing jumps, as at a corner of a long and a short edge): they lie on the straight
-    edge, so the polygon, and with it the volume, is unchanged. Coordinates are scaled
-    to the unit box for gmsh (its tolerances are absolute); boundary nodes are then placed from
-    the old vertices exactly, x = (1 − s) x_i + s x_j on their edge (i, j).
+    The target size at a boundary vertex is the mean length of its two boundary edges; no node
+    is added on the boundary, so the polygon, and with it the volume, is unchanged. Coordinates
+    are scaled to the unit box for gmsh (its tolerances are absolute); boundary nodes are then
+    placed from the old vertices exactly, x = (1 − s) x_i + s x_j on their edge (i, j).
     """
     p = mesh.p.T
     loops = boundary_loops(mesh)
