@@ -32,6 +32,7 @@ STUDIES = (
     "infsup",
     "distortion",
     "work_precision",
+    "verdict",
     "stability",
     "spin_long",
     "spin_ensemble",

@@ -43,6 +43,10 @@ SOLVERS = {
     "fem_p1p0": ("fem-p1p0", {"fem.mesh": "criss-cross"}),
     "fem_p1p0_stab": ("fem-p1p0-stab", {}),
     "fem_p2p1": ("fem-p2p1", {}),
+    # the solvers that follow the process: FEM on the cloud, ALE with remeshing
+    "pfem_p2p1": ("pfem-p2p1", {}),
+    "pfem_mini": ("pfem-mini", {}),
+    "fem_p2p1_remesh": ("fem-p2p1", {"fem.remesh": True}),
 }
 TARGET = 1e-3  # the issue's accuracy target for the EBP thinning
 DROP_FRACTION = 0.5  # run the drop to this fraction of the EBP crossing time
@@ -99,9 +103,12 @@ def _run(scene_file: str, method: str, overrides: dict, label: str):
     return scene, stepper, result, wall
 
 
-def film_run(method: str, nodes: int, steps: int, dt: float) -> dict:
-    """One flat-film run; errors of h_axis at the end and of the initial thinning rate."""
-    return _film_run(method, nodes, steps, dt)
+def film_run(method: str, nodes: int, steps: int, dt: float, *, fresh: bool = False) -> dict:
+    """One flat-film run; errors of h_axis at the end and of the initial thinning rate.
+
+    ``fresh``: run again rather than reuse this process's run (to time a point more than once).
+    """
+    return (_film_run.__wrapped__ if fresh else _film_run)(method, nodes, steps, dt)
 
 
 @cache
@@ -138,9 +145,12 @@ def _film_run(method: str, nodes: int, steps: int, dt: float) -> dict:
     }
 
 
-def drop_run(method: str, ratio: float, nodes: int, steps: int) -> dict:
-    """A thin Gaussian drop H = ratio · w to DROP_FRACTION of the crossing time."""
-    return _drop_run(method, ratio, nodes, steps)
+def drop_run(method: str, ratio: float, nodes: int, steps: int, *, fresh: bool = False) -> dict:
+    """A thin Gaussian drop H = ratio · w to DROP_FRACTION of the crossing time.
+
+    ``fresh``: run again rather than reuse this process's run.
+    """
+    return (_drop_run.__wrapped__ if fresh else _drop_run)(method, ratio, nodes, steps)
 
 
 @cache
