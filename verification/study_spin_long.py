@@ -49,8 +49,16 @@ PROFILE_RADII = (0.2, 0.4, 0.6)  # orientation profiles at these fractions of th
 R, TH, Z = 0, 1, 2  # tensor indices (r, θ, z)
 
 
+#: the finite elements that follow the process: (label, key, solver, scene overrides)
+FOLLOWERS = (
+    ("PFEM pfem-p2p1", "spin_long.pfem_p2p1", "pfem-p2p1", {}),
+    ("FEM fem-p2p1 + remesh", "spin_long.fem_p2p1_remesh", "fem-p2p1", {"fem.remesh": True}),
+)
+
+
 def settings(quick: bool) -> tuple[int, float, tuple[str, ...]]:
-    """(nodes, end [s], FEM solvers): QUICK is a coarse cloud and a short spin."""
+    """(nodes, end [s], FEM ALE solvers without remeshing): QUICK is a coarse cloud and a short
+    spin; the ``FOLLOWERS`` run either way."""
     if quick:
         return 200, 2.0, ("fem-p1p0-stab",)
     return 977, 60.0, ("fem-p1p0-stab", "fem-p2p1")
@@ -159,6 +167,8 @@ def sweep(quick: bool) -> list[LongRun]:
     for solver in fem:
         key = f"spin_long.{solver.replace('-', '_')}"
         runs.append(long_run(f"FEM {solver}", key, base, solver))
+    for label, key, solver, overrides in FOLLOWERS:
+        runs.append(long_run(label, key, base.with_overrides(overrides), solver))
     return runs
 
 
@@ -207,6 +217,7 @@ def report_runs(report, runs: list[LongRun], quick: bool) -> None:
             "node_ratio_max": float(n.max() / n[0]),
             "min_eig_a": float(run.column("min_eig_a").min()),
             "max_eig_a": float(run.column("max_eig_a").max()),
+            "n_remesh": int(rec[-1].get("n_remesh", 0)),
         }
         for name, value in figures.items():
             report.figure(f"{run.key}.{name}", value)
@@ -259,10 +270,17 @@ def report_runs(report, runs: list[LongRun], quick: bool) -> None:
                 "its round-off spread at this node count is the ensemble's (next section)."
             )
         else:
+            nem7 = next((r for r in runs if r.solver == "nem" and r.Np == run.Np), None)
+            s_nem = late_slope(nem7.t, nem7.column("h_axis"))[0] if nem7 else math.nan
+            report.figure(f"{run.key}.late_slope_over_nem", slope / s_nem)
+            remeshed = rec[-1].get("n_remesh", 0)
             lines.append(
                 f"- {run.label}: {'reaches the end' if run.status == 'ok' else 'stops'} at "
                 f"t = {t[-1]:.4g} s (h_axis/H = {h[-1] / H:.3g}) after {len(rec) - 1} steps"
                 + (f": {run.reason}" if run.reason else "")
+                + f"; volume drift {drift[-1]:+.2e}, late slope of h⁻² {slope / (4 * K):.3f}"
+                f" × 4K and {slope / s_nem:.4f} × NEM's (N_p = {run.Np:g}), {run.wall_s:.0f} s"
+                + (f", {remeshed} remeshes" if remeshed else "")
                 + f". Steps set by: {set_by}."
             )
     report.table(
