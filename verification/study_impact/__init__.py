@@ -86,7 +86,8 @@ def run(report) -> None:
     out_dir = REPO / "out" / ("drop_impact-nem-quick" if report.quick else "drop_impact-nem")
     impact = _impact(report, scene, out_dir)
     fem = _fem(report, scene, impact)
-    plots.plot_history(report, plt, [impact, fem])
+    followers = _followers(report, scene, impact)
+    plots.plot_history(report, plt, [impact, fem, *followers])
     _figures(report, plt, scene, impact, out_dir)
     # no gravity in the sweep: the scaling is for inertia against viscosity, and gravity keeps a
     # drop creeping outwards after the inertial spreading has stopped
@@ -254,6 +255,37 @@ def _fem(report, scene, nem_run):
         "the drop are squeezed against the plate while the free-surface vertices roll onto it."
     )
     return fem
+
+
+#: finite elements that follow the process: (label, key, solver, scene overrides). ALE with
+#: remeshing is not among them: it does not yet run the impact (docs/ale_remesh.md, open limits)
+FOLLOWERS = (("PFEM P2–P1", "pfem_p2p1", "pfem-p2p1", {}),)
+
+
+def _followers(report, scene, nem_run) -> list:
+    """β_max of the finite elements that follow the process, beside NEM's, on the same scene."""
+    runs, lines = [], []
+    for label, key, solver, overrides in FOLLOWERS:
+        run = spreading.run_impact(label, scene.with_overrides(overrides), solver=solver)
+        for name in ("beta_max", "max_abs_volume_drift", "wall_s", "t_end"):
+            report.figure(f"impact.{key}.{name}", getattr(run, name))
+        report.figure(f"impact.{key}.status", run.status)
+        n_remesh = run.records[-1].get("n_remesh", 0) if run.records else 0
+        report.figure(f"impact.{key}.n_remesh", n_remesh)
+        lines.append(
+            f"- {label}: {run.status}{' (' + run.reason + ')' if run.reason else ''} at t = "
+            f"{run.t_end * 1e3:.3g} ms, β_max = {run.beta_max:.3f} against NEM's "
+            f"{nem_run.beta_max:.3f} (ratio {run.beta_max / nem_run.beta_max:.4f}), largest "
+            f"volume drift {run.max_abs_volume_drift:.2%}, {run.wall_s:.0f} s"
+            + (f", {n_remesh} remeshes" if n_remesh else "")
+            + "."
+        )
+        runs.append(run)
+    report.text(
+        "The finite elements that follow the process, on the same scene (ALE with remeshing "
+        "does not run the impact yet: docs/ale_remesh.md):\n" + "\n".join(lines)
+    )
+    return runs
 
 
 def _figures(report, plt, scene, impact, out_dir) -> None:
