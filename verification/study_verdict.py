@@ -1,6 +1,9 @@
 """Which method follows the process: who reaches an error level first, timed more than once.
 
-Two time-dependent problems of study 3 (``verification.study_ebp``), run by NEM, FEM P2–P1 (ALE,
+The stationary problem of the work–precision study (study 4's non-polynomial N_p = 7 field,
+relative velocity L² error against the solve's wall time) with NEM and FEM P2–P1 on the same
+nodes (a stationary solve has no motion to follow: PFEM and ALE-remesh are FEM P2–P1 there), and
+two time-dependent problems of study 3 (``verification.study_ebp``), run by NEM, FEM P2–P1 (ALE,
 no remeshing), PFEM P2–P1 and PFEM MINI (finite elements on NEM's Lagrangian cloud) and FEM
 P2–P1 with remeshing, one code path (the solver registry) for all:
 
@@ -30,6 +33,8 @@ import numpy as np
 from nem.driver import run as run_scene
 from nem.registry import make_stepper
 from nem.scene import load_scene
+from verification import methods
+from verification import study_convergence as conv
 from verification import study_ebp as ebp
 from verification.report import REPO
 from verification.study_distortion.drop_nodes import METHODS as CLOUD_METHODS
@@ -43,14 +48,28 @@ REPEATS = 3
 REFERENCE = ("nem", "pfem_p2p1")  # two different discretisations of the drop's reference
 DROP_RATIO = 0.1
 REF_TOL = 1e-4
+STATIONARY = "manufactured"  # study 4's non-polynomial N_p = 7 problem
 GROWTH_STEP = 30  # the seed's 30 steps of the paper drop
 
 
+STATIONARY_METHODS = ("nem", "fem_p2p1")  # the stationary solve has no cloud to follow
+
+
 def settings(quick: bool) -> dict:
-    """Node counts and steps per problem, and the drop's reference nodes."""
+    """Node counts and steps per problem, the drop's reference nodes, stationary layers."""
     if quick:
-        return {"film": ((120, 240), 8, 0.025), "drop": ((150, 300), 5), "ref_nodes": 800}
-    return {"film": ((240, 480), 32, 0.00625), "drop": ((200, 400, 800), 10), "ref_nodes": 2400}
+        return {
+            "film": ((120, 240), 8, 0.025),
+            "drop": ((150, 300), 5),
+            "ref_nodes": 800,
+            "stationary": (4, 8),
+        }
+    return {
+        "film": ((240, 480), 32, 0.00625),
+        "drop": ((200, 400, 800), 10),
+        "ref_nodes": 2400,
+        "stationary": (4, 8, 16, 32),
+    }
 
 
 def _timed(runs: dict, errors) -> dict[str, list[Point]]:
@@ -68,6 +87,16 @@ def _timed(runs: dict, errors) -> dict[str, list[Point]]:
     for key, res in last.items():
         out[key[0]].append(Point(errors(key[0], res), tuple(walls[key])))
     return out
+
+
+def _stationary(quick: bool) -> dict[str, list[Point]]:
+    problem = conv.problem(STATIONARY)
+    runs = {
+        (m, nz): (lambda m=m, nz=nz: methods.solve(m, problem, nz))
+        for m in STATIONARY_METHODS
+        for nz in settings(quick)["stationary"]
+    }
+    return _timed(runs, lambda m, r: r["velocity_l2"])
 
 
 def _film(quick: bool) -> dict[str, list[Point]]:
@@ -171,7 +200,8 @@ def run(report) -> None:
     report.figure("verdict.drop.reference_agree", ref["agree"])
     desc = ", ".join(f"{m} {v:.8e} m" for m, v in ref["values"].items())
     report.text(
-        f"Flat film: nodes ≈ {list(s['film'][0])}, {s['film'][1]} steps of Δt = {s['film'][2]:g}"
+        f"Stationary: nz = {list(s['stationary'])} layers. Flat film: nodes ≈ "
+        f"{list(s['film'][0])}, {s['film'][1]} steps of Δt = {s['film'][2]:g}"
         f" s. Drop: H/w = {DROP_RATIO:g}, nodes ≈ {list(s['drop'][0])}, {s['drop'][1]} steps; "
         f"reference on ≈ {s['ref_nodes']} nodes: {desc}; they differ by {ref['diff']:.1e} "
         + (
@@ -181,7 +211,9 @@ def run(report) -> None:
         )
         + f" {REPEATS} timed repeats per point."
     )
-    lines = _table(report, "flat_film", film, True)
+    stationary = _stationary(report.quick)
+    lines = _table(report, f"{STATIONARY}_stationary", stationary, True)
+    lines += _table(report, "flat_film", film, True)
     lines += _table(report, "drop", drop, ref["agree"])
     report.text("Verdict:\n" + "\n".join(lines))
     growth = _growth(report.quick)
