@@ -165,7 +165,8 @@ def _table(report, prob: str, pts: dict[str, list[Point]], draw: bool) -> list[s
                 [f"{level:g}", m, smallest, "never" if d["time"] is None else d["time"],
                  "—" if d["spread"] is None else d["spread"],
                  "—" if d["ratio"] is None else d["ratio"],
-                 "—" if d["tie_with_base"] is None else ("tie" if d["tie_with_base"] else "no")]
+                 "—" if d["tie_with_base"] is None or m == "nem"
+                 else ("tie" if d["tie_with_base"] else "no")]
             )  # fmt: skip
         first = v["first"] if draw else None
         report.figure(f"verdict.{prob}.{level:g}.first", first)
