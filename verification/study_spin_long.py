@@ -54,6 +54,9 @@ FOLLOWERS = (
     ("PFEM pfem-p2p1", "spin_long.pfem_p2p1", "pfem-p2p1", {}),
     ("FEM fem-p2p1 + remesh", "spin_long.fem_p2p1_remesh", "fem-p2p1", {"fem.remesh": True}),
 )
+#: their node count in the full run: a 60 s spin of them on the full cloud costs more than the
+#: verification budget allows (the quick run uses the quick cloud)
+FOLLOWER_NODES = 300
 
 
 def settings(quick: bool) -> tuple[int, float, tuple[str, ...]]:
@@ -167,8 +170,10 @@ def sweep(quick: bool) -> list[LongRun]:
     for solver in fem:
         key = f"spin_long.{solver.replace('-', '_')}"
         runs.append(long_run(f"FEM {solver}", key, base, solver))
+    n_follow = min(nodes, FOLLOWER_NODES)
     for label, key, solver, overrides in FOLLOWERS:
-        runs.append(long_run(label, key, base.with_overrides(overrides), solver))
+        scene = base.with_overrides({"geometry.nodes": n_follow, **overrides})
+        runs.append(long_run(f"{label} ({n_follow} nodes)", key, scene, solver))
     return runs
 
 
@@ -279,7 +284,8 @@ def report_runs(report, runs: list[LongRun], quick: bool) -> None:
                 f"t = {t[-1]:.4g} s (h_axis/H = {h[-1] / H:.3g}) after {len(rec) - 1} steps"
                 + (f": {run.reason}" if run.reason else "")
                 + f"; volume drift {drift[-1]:+.2e}, late slope of h⁻² {slope / (4 * K):.3f}"
-                f" × 4K and {slope / s_nem:.4f} × NEM's (N_p = {run.Np:g}), {run.wall_s:.0f} s"
+                f" × 4K and {slope / s_nem:.4f} × NEM's (N_p = {run.Np:g}, {nodes} nodes), "
+                f"{run.wall_s:.0f} s"
                 + (f", {remeshed} remeshes" if remeshed else "")
                 + f". Steps set by: {set_by}."
             )
