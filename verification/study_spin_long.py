@@ -49,8 +49,22 @@ PROFILE_RADII = (0.2, 0.4, 0.6)  # orientation profiles at these fractions of th
 R, TH, Z = 0, 1, 2  # tensor indices (r, θ, z)
 
 
+#: the finite elements that follow the process: (label, key, solver, scene overrides)
+FOLLOWERS = (
+    ("PFEM pfem-p2p1", "spin_long.pfem_p2p1", "pfem-p2p1", {}),
+    ("FEM fem-p2p1 + remesh", "spin_long.fem_p2p1_remesh", "fem-p2p1", {"fem.remesh": True}),
+)
+#: their node count in the full run: a 60 s spin of them on the full cloud costs more than the
+#: verification budget allows (the quick run uses the quick cloud)
+FOLLOWER_NODES = 300
+#: followers left out of the full run: ALE with remeshing refines the mesh as the film spreads,
+#: and its 60 s spin costs more than the budget even from 300 nodes (the quick run keeps it)
+FULL_SKIP = ("spin_long.fem_p2p1_remesh",)
+
+
 def settings(quick: bool) -> tuple[int, float, tuple[str, ...]]:
-    """(nodes, end [s], FEM solvers): QUICK is a coarse cloud and a short spin."""
+    """(nodes, end [s], FEM ALE solvers without remeshing): QUICK is a coarse cloud and a short
+    spin; the ``FOLLOWERS`` run either way."""
     if quick:
         return 200, 2.0, ("fem-p1p0-stab",)
     return 977, 60.0, ("fem-p1p0-stab", "fem-p2p1")
@@ -159,6 +173,12 @@ def sweep(quick: bool) -> list[LongRun]:
     for solver in fem:
         key = f"spin_long.{solver.replace('-', '_')}"
         runs.append(long_run(f"FEM {solver}", key, base, solver))
+    n_follow = min(nodes, FOLLOWER_NODES)
+    for label, key, solver, overrides in FOLLOWERS:
+        if not quick and key in FULL_SKIP:
+            continue
+        scene = base.with_overrides({"geometry.nodes": n_follow, **overrides})
+        runs.append(long_run(f"{label} ({n_follow} nodes)", key, scene, solver))
     return runs
 
 
@@ -207,6 +227,7 @@ def report_runs(report, runs: list[LongRun], quick: bool) -> None:
             "node_ratio_max": float(n.max() / n[0]),
             "min_eig_a": float(run.column("min_eig_a").min()),
             "max_eig_a": float(run.column("max_eig_a").max()),
+            "n_remesh": int(rec[-1].get("n_remesh", 0)),
         }
         for name, value in figures.items():
             report.figure(f"{run.key}.{name}", value)
@@ -259,10 +280,18 @@ def report_runs(report, runs: list[LongRun], quick: bool) -> None:
                 "its round-off spread at this node count is the ensemble's (next section)."
             )
         else:
+            nem7 = next((r for r in runs if r.solver == "nem" and r.Np == run.Np), None)
+            s_nem = late_slope(nem7.t, nem7.column("h_axis"))[0] if nem7 else math.nan
+            report.figure(f"{run.key}.late_slope_over_nem", slope / s_nem)
+            remeshed = rec[-1].get("n_remesh", 0)
             lines.append(
                 f"- {run.label}: {'reaches the end' if run.status == 'ok' else 'stops'} at "
                 f"t = {t[-1]:.4g} s (h_axis/H = {h[-1] / H:.3g}) after {len(rec) - 1} steps"
                 + (f": {run.reason}" if run.reason else "")
+                + f"; volume drift {drift[-1]:+.2e}, late slope of h⁻² {slope / (4 * K):.3f}"
+                f" × 4K and {slope / s_nem:.4f} × NEM's (N_p = {run.Np:g}, {nodes} nodes), "
+                f"{run.wall_s:.0f} s"
+                + (f", {remeshed} remeshes" if remeshed else "")
                 + f". Steps set by: {set_by}."
             )
     report.table(
