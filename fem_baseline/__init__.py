@@ -16,7 +16,7 @@ Plain function API (used by the verification suite):
 - ``FemStepper(scene, solver)`` (``fem_baseline.stepper``): the driver protocol.
 """
 
-from importlib import import_module
+from nem.lazy import lazy_exports
 
 # PEP 562 lazy exports: ``import fem_baseline`` alone must not pull scikit-fem
 _EXPORTS = {
@@ -30,8 +30,4 @@ _EXPORTS = {
 }
 __all__ = list(_EXPORTS)
 
-
-def __getattr__(name: str):
-    if name in _EXPORTS:
-        return getattr(import_module(_EXPORTS[name]), name)
-    raise AttributeError(f"module 'fem_baseline' has no attribute {name!r}")
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS, globals())

@@ -12,7 +12,7 @@ The names below load their module on first use (PEP 562): ``import nem`` imports
 nor scikit-fem (``tests/test_layers.py``); a run imports its solver when it starts.
 """
 
-from importlib import import_module
+from nem.lazy import lazy_exports
 
 _EXPORTS = {
     "load_scene": "nem.api",
@@ -27,12 +27,4 @@ _EXPORTS = {
 
 __all__ = sorted(_EXPORTS)
 
-
-def __getattr__(name: str):
-    if name in _EXPORTS:
-        return getattr(import_module(_EXPORTS[name]), name)
-    raise AttributeError(f"module 'nem' has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted([*globals(), *_EXPORTS])
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS, globals())

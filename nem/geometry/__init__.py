@@ -6,7 +6,7 @@ compiling anything (``tests/test_layers.py``). The α-shape itself is
 ``nem.geometry.alpha_shape.alpha_shape`` (its module's name would shadow a lazy function).
 """
 
-from importlib import import_module
+from nem.lazy import lazy_exports
 
 _EXPORTS = {
     "AXIS": "nem.geometry.alpha_shape",
@@ -22,12 +22,4 @@ _EXPORTS = {
 
 __all__ = sorted(_EXPORTS)
 
-
-def __getattr__(name: str):
-    if name in _EXPORTS:
-        return getattr(import_module(_EXPORTS[name]), name)
-    raise AttributeError(f"module 'nem.geometry' has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted([*globals(), *_EXPORTS])
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS, globals())
