@@ -16,7 +16,6 @@ held to the long-run goals of issue 31:
 from __future__ import annotations
 
 import math
-from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 import pytest
@@ -84,8 +83,9 @@ def spin(case: tuple[float, float, float, float]) -> dict:
 
 @pytest.fixture(scope="module")
 def outcomes() -> dict:
-    with ProcessPoolExecutor(max_workers=2) as pool:
-        found = dict(zip(GRID, pool.map(spin, GRID), strict=True))
+    # one after another in this process: a forked worker pool deadlocked once earlier tests of
+    # the session had started threads
+    found = {case: spin(case) for case in GRID}
     for case, out in found.items():
         print(f"default drop {case}: {out}")  # shown with -s or -rA
     return found
