@@ -3,7 +3,8 @@
 Every file is written atomically (a temporary file in the same directory, then ``os.replace``),
 so a run that dies mid-write leaves the previous version of each file intact and no partial file.
 VTU points are (r, z, 0); cells are the α-shape triangles; 3×3 tensors are (n, 9) row-major
-arrays (meshio cannot read an (n, 3, 3) array back).
+arrays (meshio cannot read an (n, 3, 3) array back). The VTU files are written by
+``nem.vtu`` (numpy alone); meshio is imported only for :func:`snapshot_mesh`.
 """
 
 from __future__ import annotations
@@ -16,11 +17,14 @@ import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
-from xml.sax.saxutils import quoteattr
+from typing import TYPE_CHECKING, Any
 
-import meshio
 import numpy as np
+
+from nem.vtu import write_vtu
+
+if TYPE_CHECKING:
+    import meshio
 
 STATUSES = ("running", "ok", "failed")
 PARAMETERS = ("viscosity", "density", "omega", "Np", "Dr", "k")
@@ -131,18 +135,31 @@ def _write_text(path: Path, text: str) -> None:
 
 def snapshot_mesh(snapshot: Snapshot) -> meshio.Mesh:
     """The snapshot as the mesh its VTU holds: points (r, z, 0), the triangles, point data."""
-    points = np.column_stack([snapshot.points, np.zeros(len(snapshot.points))])
-    return meshio.Mesh(points, [("triangle", snapshot.triangles)], point_data=snapshot.point_data)
+    import meshio
+
+    return meshio.Mesh(
+        _points3(snapshot), [("triangle", snapshot.triangles)], point_data=snapshot.point_data
+    )
+
+
+def _points3(snapshot: Snapshot) -> np.ndarray:
+    return np.column_stack([snapshot.points, np.zeros(len(snapshot.points))])
 
 
 def _write_vtu(path: Path, snapshot: Snapshot) -> None:
-    mesh = snapshot_mesh(snapshot)
-    atomic_write(path, lambda tmp: meshio.write(tmp, mesh, file_format="vtu"))
+    points, data = _points3(snapshot), snapshot.point_data
+    atomic_write(path, lambda tmp: write_vtu(tmp, points, snapshot.triangles, data))
+
+
+def _attribute(value: str) -> str:
+    """``value`` as a quoted XML attribute (xml.sax.saxutils.quoteattr would import urllib)."""
+    escaped = value.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+    return '"' + escaped.replace('"', "&quot;") + '"'
 
 
 def _pvd(entries: list[tuple[float, str]]) -> str:
     rows = "".join(
-        f'    <DataSet timestep="{t!r}" group="" part="0" file={quoteattr(name)}/>\n'
+        f'    <DataSet timestep="{t!r}" group="" part="0" file={_attribute(name)}/>\n'
         for t, name in entries
     )
     return (

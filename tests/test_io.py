@@ -10,6 +10,7 @@ from pathlib import Path
 import meshio
 import numpy as np
 import pytest
+import pyvista
 
 import nem.io
 from nem.io import SeriesWriter, Snapshot, header_for, read_summary, validate_summary
@@ -55,7 +56,9 @@ def write_run(out: Path, steps: int = 3, **kwargs) -> list[Snapshot]:
     return snaps
 
 
-def test_vtu_reads_back_with_meshio(tmp_path):
+def test_vtu_reads_back_with_meshio_and_vtk(tmp_path):
+    """nem.vtu's files, read by two independent readers (meshio, VTK through pyvista), give
+    every point, triangle and field back bit for bit."""
     snaps = write_run(tmp_path)
     for i, snap in enumerate(snaps):
         mesh = meshio.read(tmp_path / f"step_{i:04d}.vtu")
@@ -65,6 +68,12 @@ def test_vtu_reads_back_with_meshio(tmp_path):
         for name, values in snap.point_data.items():
             np.testing.assert_array_equal(mesh.point_data[name], values, err_msg=name)
         assert mesh.point_data["orientation"].shape == (6, 9)
+        grid = pyvista.read(tmp_path / f"step_{i:04d}.vtu")
+        np.testing.assert_array_equal(grid.points[:, :2], snap.points)
+        np.testing.assert_array_equal(grid.cells_dict[pyvista.CellType.TRIANGLE], snap.triangles)
+        for name, values in snap.point_data.items():
+            got = np.asarray(grid.point_data[name]).reshape(values.shape)
+            np.testing.assert_array_equal(got, values, err_msg=name)
 
 
 def test_pvd_lists_every_step_with_its_time(tmp_path):
@@ -157,11 +166,11 @@ def test_writer_dying_mid_file_leaves_no_partial_file(tmp_path, monkeypatch):
     writer.write_step(0, 0.0, snapshot(0))
     pvd = (tmp_path / "series.pvd").read_text()
 
-    def half_write(path, mesh, file_format=None):
+    def half_write(path, points, triangles, point_data):
         Path(path).write_text("<VTKFile partial")
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(nem.io.meshio, "write", half_write)
+    monkeypatch.setattr(nem.io, "write_vtu", half_write)
     with pytest.raises(KeyboardInterrupt):
         writer.write_step(1, 0.01, snapshot(1))
     assert not (tmp_path / "step_0001.vtu").exists()

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy import sparse
 from scipy.integrate import solve_ivp
 from scipy.special import j0, jn_zeros
 
@@ -160,7 +161,7 @@ def test_bessel_mode_levels_at_the_linear_rate(gamma, gravity):
             method="BDF",
             rtol=1e-12,
             atol=1e-22,
-            jac_sparsity=eq.sparsity(),
+            jac_sparsity=sparse.diags([np.ones(n - abs(d)) for d in range(-2, 3)], range(-2, 3)),
         )
         amplitude = np.sum(grid.measure * (sol.y[:, -1] - h0) * mode) / np.sum(
             grid.measure * mode**2

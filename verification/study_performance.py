@@ -30,6 +30,7 @@ GOALS = {
     "located": 1e6,
     "containing": 2e6,
     "paper_drop_warm_s": 1.0,
+    "paper_drop_lubrication_s": 0.5,  # issue 34's goal for the thin-film model
     "imports_s": 0.2,
     "first_run_s": 10.0,
     "step_10000_s": 0.3,
@@ -55,7 +56,8 @@ def _seconds(args: list[str], env: dict) -> tuple[float, str]:
 
 def end_to_end() -> dict:
     """``nem run scenes/paper_drop.toml --no-progress`` in fresh processes: the first with an
-    empty numba cache (compile included), then warm (best of two); the imports, warm."""
+    empty numba cache (compile included), then warm (best of two); the imports, warm; and the
+    same command with ``--solver lubrication`` (best of three)."""
     with tempfile.TemporaryDirectory() as tmp:
         env = {**os.environ, "NUMBA_CACHE_DIR": f"{tmp}/numba"}
         command = [sys.executable, "-m", "nem", "run", "scenes/paper_drop.toml"]
@@ -63,7 +65,13 @@ def end_to_end() -> dict:
         first, _ = _seconds(command, env)
         warm = min(_seconds(command, env)[0] for _ in range(2))
         imports = min(float(_seconds([sys.executable, "-c", IMPORTS], env)[1]) for _ in range(3))
-    return {"first_run_s": first, "paper_drop_warm_s": warm, "imports_s": imports}
+        lubrication = min(_seconds([*command, "--solver", "lubrication"], env)[0] for _ in range(3))
+    return {
+        "first_run_s": first,
+        "paper_drop_warm_s": warm,
+        "imports_s": imports,
+        "paper_drop_lubrication_s": lubrication,
+    }
 
 
 def _verdict(value: float, goal: float, larger_is_better: bool = False) -> str:
@@ -116,6 +124,7 @@ def goals(report: Report) -> tuple[dict, dict | None]:
         ("paper_drop_warm_s", "`nem run scenes/paper_drop.toml --no-progress`, warm"),
         ("imports_s", "its imports (nem.cli, driver, stepper), warm"),
         ("first_run_s", "its first run, empty numba cache (compile included)"),
+        ("paper_drop_lubrication_s", "the same with `--solver lubrication`, end to end"),
     ):
         report.figure(f"performance.goal.{key}", e2e[key])
         value = e2e[key]

@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.optimize import brentq, root
 
 from nem.physics.closures import check_closure
 from nem.physics.constitutive import stress
@@ -88,6 +87,8 @@ def _steady_one(gamma_dot: float, Dr: float, k: float, closure: str) -> NDArray:
     def residual(x: NDArray) -> NDArray:
         r = rate(unpack(x), L, k=k, Dr=Dr, closure=closure)
         return r[[0, 1, 0, 0, 1], [0, 1, 1, 2, 2]] / (abs(gamma_dot) + Dr)
+
+    from scipy.optimize import root  # only the fitted closures need it: a quadratic run skips it
 
     x0 = a0[[0, 1, 0, 0, 1], [0, 1, 1, 2, 2]]
     sol = root(residual, x0, method="hybr", tol=1e-14)
@@ -210,6 +211,8 @@ def steady_shear_a12_k1(pe: float) -> float:
         raise ValueError(f"Péclet number must be finite and >= 0, got {pe!r}")
     if pe == 0:
         return 0.0
+
+    from scipy.optimize import brentq
 
     def cubic(x: float) -> float:
         return 2.0 * pe * x**3 + 12.0 * x**2 + (18.0 / pe) * x - 1.0

@@ -406,14 +406,16 @@ class LubricationOptions(Section):
     """The thin-film solver's grid and tolerance (``nem.thin_film``).
 
     ``cells``: uniform finite-volume cells in r; ``precursor``: the precursor film beyond a
-    drop's edge, as a fraction of H; ``rtol``: the BDF integrator's relative tolerance.
+    drop's edge, as a fraction of H; ``rtol``: the Rosenbrock integrator's relative tolerance
+    (its estimate is conservative: the paper drop's h and front move far less than ``rtol``
+    from a run at 1e-9, ``tests/test_thin_film.py::test_integrator_error_is_below_rtol``).
     """
 
     SECTION: ClassVar[str] = "lubrication"
 
     cells: int = rule_field(Integer(MIN_NODES, 1_000_000), default=1000)
     precursor: float = rule_field(Number(gt=0, le=0.1), default=1e-3)
-    rtol: float = rule_field(Number(gt=0, le=1e-2), default=1e-6)
+    rtol: float = rule_field(Number(gt=0, le=1e-2), default=1e-5)
 
 
 @dataclass(frozen=True)

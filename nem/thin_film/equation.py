@@ -21,7 +21,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy import sparse
 
 from nem.thin_film.evaporation import drying_switch, viscosity_factor
 from nem.thin_film.fibres import FlowCurve
@@ -147,11 +146,9 @@ class FilmEquation:
         out[0::2], out[1::2] = dh, -self.divergence(qs)
         return out
 
-    def sparsity(self) -> sparse.csr_matrix:
-        """Which unknowns each derivative depends on: cells within 1 (2 with γ > 0) of it."""
-        n, k = len(self.grid.centres), self.fields
+    @property
+    def block(self) -> int:
+        """The Jacobian's block size: dy_i/dt depends on the cells within 1 (2 with γ > 0) of
+        cell i, so blocks of that many cells (all fields) couple only to their neighbours."""
         reach = 2 if self.physics.surface_tension > 0.0 else 1
-        cells = sparse.diags(
-            [np.ones(n - abs(d)) for d in range(-reach, reach + 1)], list(range(-reach, reach + 1))
-        )
-        return sparse.kron(cells, np.ones((k, k)), format="csr")
+        return reach * self.fields

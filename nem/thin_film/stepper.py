@@ -2,9 +2,10 @@
 
 The scene's ``[geometry]`` gives the initial profile h₀(r) (a Gaussian drop or a flat film) on
 a uniform grid of ``lubrication.cells`` cells (``nem.thin_film.equation``). The integrator is
-scipy's BDF (variable order 1–5, implicit, a sparse finite-difference Jacobian) run once over
-the whole run: each ``advance(dt)`` steps it past t + dt and reads the state at t + dt from its
-dense output, so the driver's output times do not restart it.
+the L-stable Rosenbrock method ROS3 (``nem.thin_film.rosenbrock``: order 3, a block-tridiagonal
+Jacobian by coloured differences, cyclic reduction; numpy alone, so a run imports no scipy)
+run once over the whole run: each ``advance(dt)`` lands a step on t + dt and keeps its step
+size for the next, so the driver's output times do not restart it.
 
 The drop's edge is a precursor film of thickness b = ``lubrication.precursor`` × H on the plate
 beyond the drop (h = max(h₀, b)): the equation then holds on a fixed grid with no moving
@@ -28,14 +29,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.integrate import BDF
 
 from nem.errors import BlowUp, InputError
 from nem.io import Snapshot, header_for
 from nem.scene import Scene
 from nem.solver.timestep import TimeStep
 from nem.thin_film.equation import FilmEquation, Grid, Physics
-from nem.thin_film.evaporation import is_dry
+from nem.thin_film.evaporation import DRY_RAMP, is_dry
+from nem.thin_film.rosenbrock import Rosenbrock
 
 #: The grid's outer radius over the farthest EBP characteristic of the initial profile at
 #: time.end (the edge's shock runs behind the fastest characteristic).
@@ -107,17 +108,15 @@ class LubricationStepper:
             y0 = np.empty(2 * len(h0))
             y0[0::2], y0[1::2] = h0, ev.solids_fraction * h0
         self.t, self.y = 0.0, y0
-        self.integrator = BDF(
-            self.equation.rhs,
-            0.0,
+        self.integrator = Rosenbrock(
+            lambda y: self.equation.rhs(0.0, y),
             y0,
-            scene.time.t_end,
+            block=self.equation.block,
             rtol=opts.rtol,
             atol=opts.rtol * self.precursor if self.edge else opts.rtol * 1e-3 * height,
-            jac_sparsity=self.equation.sparsity(),
+            admissible=self._admissible,
         )
         self.finished = False
-        self.steps_taken = 0
 
     # -- driver protocol -----------------------------------------------------------------------
     def header(self) -> dict:
@@ -141,19 +140,20 @@ class LubricationStepper:
         return TimeStep(math.inf, "none")
 
     def advance(self, dt: float) -> None:
-        """Integrate to t + dt; a failed integrator step stops the run (its message)."""
+        """Integrate to t + dt; an integrator that cannot step stops the run (its message).
+
+        A film that dries on the way stops there: dry, it neither flows nor evaporates, so its
+        state at t + dt is the state it dried in (and the stiff drying switch is not stepped
+        through for nothing).
+        """
         target = self.t + dt
-        bdf = self.integrator
-        while bdf.t < target * (1.0 - 1e-12) and bdf.status == "running":
-            message = bdf.step()
-            self.steps_taken += 1
-            if bdf.status == "failed":
-                raise BlowUp(f"the BDF integrator failed at t = {bdf.t:.6g} s: {message}")
-        self.y = bdf.dense_output()(target) if bdf.t > target else bdf.y.copy()
+        drying = self.solids and self.physics.rate > 0.0
+        try:
+            self.y = self.integrator.advance_to(target, self._dry if drying else None)
+        except FloatingPointError as error:
+            raise BlowUp(str(error)) from None
         self.t = target
-        if self.solids and self.physics.rate > 0.0:
-            h, s = self.equation.split(self.y)
-            self.finished = is_dry(h - s, s, self.precursor)
+        self.finished = drying and self._dry(self.y)
 
     def snapshot(self) -> Snapshot:
         eq, grid = self.equation, self.grid
@@ -182,7 +182,7 @@ class LubricationStepper:
             "n_cells": n,
             "r_contact": front,
             "r_front": front,
-            "integrator_steps": self.steps_taken,
+            "integrator_steps": self.integrator.steps,
         }
         if self.solids:
             record["h_solids"] = float(s[0])
@@ -191,6 +191,19 @@ class LubricationStepper:
         return self._strip(h, record, u_s, w_s, eq.pressure(h), eig_min, eig_max)
 
     # -- pieces --------------------------------------------------------------------------------
+    def _dry(self, y: np.ndarray) -> bool:
+        h, s = self.equation.split(y)
+        return is_dry(h - s, s, self.precursor)
+
+    def _admissible(self, y: np.ndarray) -> bool:
+        """A film thicker than zero whose solvent undershoots zero by less than the drying
+        switch's ramp: a linearised step would otherwise jump past the switch's kink at L = 0
+        and stop the flow early."""
+        h, s = self.equation.split(y)
+        if not np.all(h > 0.0):
+            return False
+        return not self.solids or bool(np.all(h - s >= -DRY_RAMP * (s + self.precursor)))
+
     def _front(self, h: np.ndarray) -> float:
         """The wetted radius: where h crosses FRONT × b, outward of the drop (R without an edge)."""
         if not self.edge:
