@@ -36,7 +36,7 @@ from fem_baseline.quality import mesh_quality, signed_areas
 from fem_baseline.stokes import StokesSolution, solve_stokes
 from fem_baseline.transfer import carried, transfer_changes, transfer_dofs, transferred_history
 from nem import exact_solutions as exact
-from nem.errors import BlowUp, StepRejected
+from nem.errors import BlowUp
 from nem.geometry.boundary import edge_spacing, on_line, plate_and_axis
 from nem.geometry.delaunay import triangle_volumes
 from nem.io import Snapshot, header_for
@@ -44,11 +44,7 @@ from nem.linalg import LINEAR_RECORD, NO_SOLVE_RECORD, LinearSolver
 from nem.physics import kinematics, orientation
 from nem.scene import Scene
 from nem.solver.inertia import VelocityHistory
-from nem.solver.timestep import (
-    RETRY_FACTOR,
-    TimeStep,
-    proposed_step,
-)
+from nem.solver.timestep import TimeStep, proposed_step, step_or_restore
 
 __all__ = ["BOUNDARY_FLAGS", "FemStepper", "grid_for_nodes"]
 
@@ -177,13 +173,7 @@ class FemStepper:
             "remesh_record",
             "remesh_quality",
         )
-        saved = {name: getattr(self, name) for name in names}
-        try:
-            self._step(dt)
-        except BlowUp as exc:
-            for name, value in saved.items():
-                setattr(self, name, value)
-            raise StepRejected(exc.reason, RETRY_FACTOR * dt) from exc
+        step_or_restore(self, names, self._step, dt)
 
     def _step(self, dt: float) -> None:
         remesh = self.scene.fem.remesh

@@ -256,7 +256,7 @@ def test_does_a_rejected_nem_step_restore_the_state(monkeypatch):
 
 
 def test_is_a_step_whose_carried_boundary_crosses_itself_refused_and_undone(monkeypatch):
-    from nem.solver import cloud_stepper as stepper_module
+    from nem.solver import cloud_edits
 
     scene = load_scene("scenes/paper_drop_60s.toml").with_overrides(
         {"geometry.nodes": 200, "suspension.Np": 0.0, "nem.carried_region": True}
@@ -265,7 +265,7 @@ def test_is_a_step_whose_carried_boundary_crosses_itself_refused_and_undone(monk
     stepper.solve()
     stepper.advance(0.05)  # a first step, so the inside nodes are known
     nodes, volume = stepper.nodes.copy(), stepper.domain.volume
-    monkeypatch.setattr(stepper_module, "crosses_itself", lambda segments: True)
+    monkeypatch.setattr(cloud_edits, "crosses_itself", lambda segments: True)
     with pytest.raises(StepRejected, match="carried boundary crosses itself") as caught:
         stepper.advance(0.05)
     assert caught.value.retry_dt == pytest.approx(0.025)

@@ -351,8 +351,8 @@ def test_do_triangles_at_inside_nodes_keep_a_sparse_patch_of_the_film_whole():
 def test_is_the_alpha_shape_of_an_unchanged_cloud_reused_and_of_a_changed_one_rebuilt(
     monkeypatch,
 ):
-    """A step asks for the same cloud's α-shape up to three times: the stepper keeps the last
-    one and its inputs by value. Equal copies get it back; an in-place move of one node, or
+    """A step asks for the same cloud's α-shape up to three times: the stepper's edits keep the
+    last one and its inputs by value. Equal copies get it back; an in-place move of one node, or
     another inside mask, builds a new one."""
     from nem.solver import cloud_edits
 
@@ -365,12 +365,13 @@ def test_is_the_alpha_shape_of_an_unchanged_cloud_reused_and_of_a_changed_one_re
         cloud_edits, "alpha_shape", lambda *a, **k: built.append(1) or real(*a, **k)
     )
     nodes, target, inside = stepper.nodes.copy(), stepper.target.copy(), stepper.inside.copy()
-    first = stepper._shape(nodes, target, inside)
-    assert stepper._shape(nodes.copy(), target.copy(), inside.copy()) is first and len(built) == 1
+    shape = stepper.edits.shape
+    first = shape(nodes, target, inside)
+    assert shape(nodes.copy(), target.copy(), inside.copy()) is first and len(built) == 1
     nodes[5, 1] *= 1.0 + 1e-9
-    moved = stepper._shape(nodes, target, inside)
+    moved = shape(nodes, target, inside)
     assert moved is not first and len(built) == 2
     nodes[5, 1] /= 1.0 + 1e-9
     inside[0] = not inside[0]
-    assert stepper._shape(nodes, target, inside) is not moved and len(built) == 3
-    assert stepper._shape(nodes, target, None) is not None and len(built) == 4
+    assert shape(nodes, target, inside) is not moved and len(built) == 3
+    assert shape(nodes, target, None) is not None and len(built) == 4

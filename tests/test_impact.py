@@ -140,8 +140,11 @@ def test_does_a_waiting_node_inside_the_fluid_merge_into_the_plate_node():
     above = np.argmin(np.where(stepper.on_axis & ~stepper.on_plate, stepper.nodes[:, 1], np.inf))
     assert not stepper.domain.node_flags[above] & ON_FREE  # an interior axis node
     n = len(stepper.nodes)
-    stepper._remove_crowded(stepper.domain, np.array([above]), np.zeros(0, dtype=np.intp))
-    assert len(stepper.nodes) == n - 1 and stepper.cloud_record["n_removed"] == 1
+    state, record = stepper.edits.remove_crowded(
+        stepper.node_state(), stepper.domain, np.array([above]), np.zeros(0, dtype=np.intp)
+    )
+    assert len(state.nodes) == n - 1 and record["n_removed"] == 1
+    assert len(stepper.nodes) == n  # the edit returns the new state, the stepper adopts it
 
 
 def test_do_two_nodes_waiting_above_each_other_stay_apart():

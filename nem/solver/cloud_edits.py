@@ -1,34 +1,45 @@
-"""The cloud's edits in a step: node insertion and removal applied to the stepper's state.
+"""The cloud's edits in a step: node insertion, contact-line landing and node removal.
 
-``nem.solver.cloud`` plans them (pure functions of arrays); :class:`CloudEdits` carries them out
-on the per-node arrays of the cloud layer, ``nem.solver.cloud_stepper.CloudStepper``, which
-inherits it. It reads the
-stepper's ``scene``, ``nodes``, ``target``, ``a``, ``layers``, ``inside``, the boundary masks
-``on_plate``, ``on_axis``, ``on_lateral``, the step's carried boundary ``region``
-(``nem.carried_region``) and what the nodes carry of the last solves (``HISTORIES``), and
-updates them and ``cloud_record``; its ``_alpha_shape`` (the fluid
-domain of a cloud, or BlowUp) is also the stepper's.
+``nem.solver.cloud`` plans them (pure functions of arrays); :class:`CloudEdits`, a component
+of the cloud layer (``nem.solver.cloud_stepper.CloudStepper`` owns one), carries them out. It
+holds the settings they need (``nem.alpha``, ``nem.split_length``, ``nem.remove_length``, the
+spacing rule, Δ₀) and the last α-shape it built; each edit takes the per-node state
+(:class:`NodeState`) and the step's carried boundary ``region`` (``nem.carried_region``) and
+returns the edited state with what it adds to the step's ``cloud_record``. Its
+``alpha_shape`` (the fluid domain of a cloud, or BlowUp) is also the stepper's.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass, replace
+
 import numpy as np
 from numpy.typing import NDArray
 
-from nem.errors import BlowUp, InputError
+from nem.errors import BlowUp, InputError, StepRejected
 from nem.geometry.alpha_shape import AlphaShape, alpha_shape
+from nem.geometry.polygon import crosses_itself, small_pockets
 from nem.interp import sibson
+from nem.scene.schema import NemOptions
 from nem.solver import cloud
 from nem.solver.contact import CROWD_SPACINGS, contact_line_landings
+from nem.solver.inertia import VelocityHistory
+from nem.solver.timestep import RETRY_FACTOR
 from nem.solver.volume import polygon_volume
 
 # Per-node arrays that insertion extends and removal thins (and the HISTORIES).
 NODE_ARRAYS = ("nodes", "inside", "a", "layers", "target", "on_plate", "on_axis", "on_lateral")
+BOUNDARY_FLAGS = ("on_plate", "on_axis", "on_lateral", "inside")
 # What the nodes carry of the last solves (inertia.VelocityHistory): velocities, gradients (ab2).
 HISTORIES = ("history", "gradient_history")
 # A removal that changes the fluid volume by more than this fraction is undone: removing an
 # interior, plate or axis node changes nothing unless the α-shape drops a triangle.
 REMOVAL_VOLUME_RTOL = 1e-4
+# With nem.carried_region a pocket of air (a clockwise loop of the boundary) smaller than this
+# many target cells s_r s_z is closed: the carried boundary never closes one by itself, so a
+# trapped pocket would only shrink until its triangles degenerate, and a cloud does not resolve
+# a pocket smaller than its cells.
+POCKET_CELLS = 0.1
 
 
 def cloud_record() -> dict:
@@ -51,48 +62,142 @@ def cloud_record() -> dict:
     }
 
 
-class CloudEdits:
-    """Insertion and removal of nodes on a ``NemStepper`` (see the module docstring)."""
+@dataclass(frozen=True)
+class NodeState:
+    """The per-node state of the cloud the edits change: positions, interior mask (None until
+    the first local-spacing solve), orientation a, layer counts (None until the first solve),
+    target spacings, boundary masks, and what the nodes carry of the last solves (HISTORIES,
+    None when not carried)."""
 
-    def _shape(self, nodes: NDArray, target: NDArray, inside: NDArray | None) -> AlphaShape:
+    nodes: NDArray
+    inside: NDArray | None
+    a: NDArray
+    layers: NDArray | None
+    target: NDArray
+    on_plate: NDArray
+    on_axis: NDArray
+    on_lateral: NDArray
+    history: VelocityHistory | None
+    gradient_history: VelocityHistory | None
+
+    def kept(self, keep: NDArray) -> NodeState:
+        """The state of the nodes in ``keep`` (a mask) only."""
+        thinned = {name: getattr(self, name) for name in (*NODE_ARRAYS, *HISTORIES)}
+        for name in NODE_ARRAYS:
+            if thinned[name] is not None:
+                thinned[name] = thinned[name][keep]
+        for name in HISTORIES:
+            if thinned[name] is not None:
+                thinned[name] = thinned[name].kept(keep)
+        return replace(self, **thinned)
+
+
+class CloudEdits:
+    """Insertion, contact-line landing and removal of nodes (see the module docstring).
+
+    Parameters
+    ----------
+    options
+        The scene's ``[nem]`` table: ``alpha``, ``split_length``, ``remove_length``,
+        ``carried_region``.
+    local
+        True where the cloud follows the film (``nem.spacing = "local"``).
+    spacing
+        The initial spacing Δ₀ [m].
+    """
+
+    def __init__(self, options: NemOptions, *, local: bool, spacing: float):
+        self.alpha = options.alpha
+        self.split_length = options.split_length
+        self.remove_length = options.remove_length
+        self.carried = options.carried_region
+        self.local = local
+        self.spacing = spacing
+        # the last α-shape and the (nodes, target, inside, region) it was built from
+        self._memo: tuple | None = None
+
+    def shape(
+        self,
+        nodes: NDArray,
+        target: NDArray,
+        inside: NDArray | None,
+        region: NDArray | None = None,
+    ) -> AlphaShape:
         """``alpha_shape`` of a cloud against its target spacing, remembered for the last
-        inputs (compared by value): a step asks for the same cloud's shape up to three times
-        (the check after an insertion, the removal's "before", the solve), and each is a
-        Delaunay triangulation."""
-        region = self.region if inside is not None else None  # the region needs the inside
-        memo = self._shape_memo
+        inputs (compared by value; the region by identity): a step asks for the same cloud's
+        shape up to three times (the check after an insertion, the removal's "before", the
+        solve), and each is a Delaunay triangulation."""
+        region = region if inside is not None else None  # the region needs the inside
+        memo = self._memo
         if (
             memo is not None
             and all(map(_same, memo[:3], (nodes, target, inside)))
             and memo[4] is region
         ):
             return memo[3]
-        o = self.scene.nem
-        domain = alpha_shape(nodes, o.alpha, spacing=target, inside=inside, region=region)
-        self._shape_memo = (
+        domain = alpha_shape(nodes, self.alpha, spacing=target, inside=inside, region=region)
+        self._memo = (
             *(None if a is None else a.copy() for a in (nodes, target, inside)),
             domain,
             region,
         )
         return domain
 
-    def _alpha_shape(
-        self, nodes: NDArray, target: NDArray, inside: NDArray | None = None
+    def alpha_shape(
+        self,
+        nodes: NDArray,
+        target: NDArray,
+        inside: NDArray | None = None,
+        region: NDArray | None = None,
     ) -> AlphaShape:
         """α-shape of ``nodes`` against their target spacing; BlowUp if the film tore."""
         try:
-            domain = self._shape(nodes, target, inside)
+            domain = self.shape(nodes, target, inside, region)
         except InputError as exc:
             raise BlowUp(f"α-shape failed: {exc}") from exc
         if len(domain.orphans):
             raise BlowUp(
                 f"α-shape left {len(domain.orphans)} node(s) outside the fluid "
                 f"(first: {int(domain.orphans[0])}); "
-                f"the film tore at α = {self.scene.nem.alpha}"
+                f"the film tore at α = {self.alpha}"
             )
         return domain
 
-    def _split_long_edges(self, start: NDArray, start_domain: AlphaShape) -> None:
+    def carried_region(
+        self, start_domain: AlphaShape, nodes: NDArray, target: NDArray, dt: float, moved: NDArray
+    ) -> NDArray | None:
+        """With ``nem.carried_region``: the last domain's boundary at the positions ``nodes`` is
+        the fluid region the next α-shapes of this step keep (``alpha_shape(region=...)``);
+        None without it.
+
+        A step whose boundary crosses itself under the move ``moved`` = start + Δt v is refused
+        (StepRejected): the even–odd rule would count a loop the move turned over as fluid. The
+        snaps that follow the move at any Δt (a node put on the plate or on the axis, a
+        contact-line landing, the volume correction) are not judged: a step that only they
+        make cross would be refused at every Δt.
+        Pockets of air smaller than POCKET_CELLS target cells (``target``) are left out of the
+        region: they close (``polygon.small_pockets``).
+        """
+        if not self.carried:
+            return None
+        edges = start_domain.boundary_edges
+        cell = np.prod(target, axis=1)
+        edges = edges[~small_pockets(start_domain.nodes, edges, cell, POCKET_CELLS)]
+        if crosses_itself(moved[edges]):
+            raise StepRejected(
+                f"the carried boundary crosses itself in a step of {dt:g} s: "
+                "the step is too long for the rim",
+                RETRY_FACTOR * dt,
+            )
+        return nodes[edges]
+
+    def split_long_edges(
+        self,
+        state: NodeState,
+        start: NDArray,
+        start_domain: AlphaShape,
+        region: NDArray | None = None,
+    ) -> tuple[NodeState, dict]:
         """Insert a node at the midpoint of every material edge stretched too far.
 
         The edges are those of the last step's α-shape triangles, carried by the moving nodes
@@ -104,18 +209,17 @@ class CloudEdits:
         positive semi-definite), what it carries of the last solves (HISTORIES) the same way,
         and the boundary flags its two ends share. Its target spacing until the next solve is
         the mean of its ends', the one ``split_plan`` measured it with: the removal that
-        follows sees it as the split did.
+        follows sees it as the split did. Returns the state and ``n_inserted``.
         """
-        o = self.scene.nem
-        crowd = o.remove_length if o.remove_length > 0.0 else cloud.MIN_INSERT_SPACING
+        crowd = self.remove_length if self.remove_length > 0.0 else cloud.MIN_INSERT_SPACING
         # with removal on, an axis midpoint is judged against the axis alone (split_plan)
-        on_axis = self.on_axis if o.remove_length > 0.0 else None
+        on_axis = state.on_axis if self.remove_length > 0.0 else None
         plan = cloud.split_plan(
-            start_domain.triangles, self.nodes, self.target, o.split_length, crowd, on_axis
+            start_domain.triangles, state.nodes, state.target, self.split_length, crowd, on_axis
         )
         i, j = plan.i, plan.j
         if not len(i):
-            return
+            return state, {}
         try:
             weights = sibson(
                 start,
@@ -126,52 +230,51 @@ class CloudEdits:
             ).values
         except InputError as exc:
             raise BlowUp(f"interpolation onto new nodes failed: {exc}") from exc
-        n = len(self.nodes)
-        self.nodes = np.concatenate([self.nodes, 0.5 * (self.nodes[i] + self.nodes[j])])
-        self.a = np.concatenate([self.a, (weights @ self.a.reshape(n, 9)).reshape(-1, 3, 3)])
-        self.layers = np.concatenate([self.layers, weights @ self.layers])
-        self.target = np.concatenate([self.target, 0.5 * (self.target[i] + self.target[j])])
+        n = len(state.nodes)
+        grown = {
+            "nodes": np.concatenate([state.nodes, 0.5 * (state.nodes[i] + state.nodes[j])]),
+            "a": np.concatenate([state.a, (weights @ state.a.reshape(n, 9)).reshape(-1, 3, 3)]),
+            "layers": np.concatenate([state.layers, weights @ state.layers]),
+            "target": np.concatenate([state.target, 0.5 * (state.target[i] + state.target[j])]),
+        }
         for name in HISTORIES:
-            if getattr(self, name) is not None:
-                setattr(self, name, getattr(self, name).appended(weights))
-        for flag in ("on_plate", "on_axis", "on_lateral", "inside"):
-            mask = getattr(self, flag)
+            if getattr(state, name) is not None:
+                grown[name] = getattr(state, name).appended(weights)
+        for flag in BOUNDARY_FLAGS:
+            mask = getattr(state, flag)
             if mask is not None:
-                setattr(self, flag, np.concatenate([mask, mask[i] & mask[j]]))
-        if self.inside is not None:
-            self._drop_tearing_surface_nodes(n)
-        self.cloud_record = {**self.cloud_record, "n_inserted": len(self.nodes) - n}
+                grown[flag] = np.concatenate([mask, mask[i] & mask[j]])
+        state = replace(state, **grown)
+        if state.inside is not None:
+            state = self._drop_tearing_surface_nodes(state, n, region)
+        return state, {"n_inserted": len(state.nodes) - n}
 
-    def _drop_tearing_surface_nodes(self, n: int) -> None:
+    def _drop_tearing_surface_nodes(
+        self, state: NodeState, n: int, region: NDArray | None
+    ) -> NodeState:
         """Undo the new nodes on free-surface edges (from index ``n`` on) if the α-shape of the
         enlarged cloud leaves a node out: a midpoint on the surface changes the Delaunay
         triangles of its neighbours, and a surface node may lose all of them (at a rolled rim).
         New nodes inside the fluid keep their triangles anyway.
         """
-        domain = self._shape(self.nodes, self.target, self.inside)
+        domain = self.shape(state.nodes, state.target, state.inside, region)
         if not len(domain.orphans):
-            return
-        keep = np.ones(len(self.nodes), dtype=bool)
-        keep[n:] = self.inside[n:]
-        self._keep_nodes(keep)
+            return state
+        keep = np.ones(len(state.nodes), dtype=bool)
+        keep[n:] = state.inside[n:]
+        return state.kept(keep)
 
-    def _keep_nodes(self, keep: NDArray) -> None:
-        """Thin every per-node array (and the HISTORIES) to the nodes in ``keep``."""
-        for name in NODE_ARRAYS:
-            if getattr(self, name) is not None:
-                setattr(self, name, getattr(self, name)[keep])
-        for name in HISTORIES:
-            if getattr(self, name) is not None:
-                setattr(self, name, getattr(self, name).kept(keep))
-
-    def _advance_contact_line(self, start_domain: AlphaShape) -> NDArray:
+    def advance_contact_line(
+        self, state: NodeState, start_domain: AlphaShape
+    ) -> tuple[NodeState, NDArray, dict]:
         """Land the rolling nodes at the contact lines (``contact.contact_line_landings``).
 
         A landed node is a plate node and the new contact node. The old contact node, now
         between two plate nodes, is returned for removal when the landing point is closer to it
         than CROWD_SPACINGS initial spacings (the two would nearly coincide), unless it is also
         on the axis. The volume of the boundary polygon the step started from, moved, changes by
-        round-off only; that change is recorded (``volume_contact``).
+        round-off only; that change is recorded (``volume_contact``). Returns the state, the
+        retired contact nodes and the record.
 
         Only where the cloud follows the film (``nem.spacing = "local"``): s_z then measures the
         layer nearest the plate. With one spacing everywhere, a spreading lamella thinner than
@@ -179,72 +282,78 @@ class CloudEdits:
         node, until the tip hangs with no plate node under it and the α-shape orphans it (the
         impact's Reynolds sweep, ``impact.sweep.*``). Contact there is ``contact.land``'s.
         """
-        if not self.spacing_rule.local:
-            return np.zeros(0, dtype=np.intp)
-        x, c, u = contact_line_landings(self.nodes, start_domain, self.on_plate, self.target[:, 1])
+        none = np.zeros(0, dtype=np.intp)
+        if not self.local:
+            return state, none, {}
+        x, c, u = contact_line_landings(
+            state.nodes, start_domain, state.on_plate, state.target[:, 1]
+        )
         if not len(x):
-            return np.zeros(0, dtype=np.intp)
+            return state, none, {}
         edges = start_domain.boundary_edges
-        before = polygon_volume(self.nodes, edges)
-        self.nodes[x] = np.column_stack([u, np.zeros(len(x))])
-        self.on_plate = self.on_plate.copy()
-        self.on_plate[x] = True
-        self.cloud_record = {
-            **self.cloud_record,
-            "n_contact": len(x),
-            "volume_contact": polygon_volume(self.nodes, edges) - before,
-        }
-        close = np.abs(u - self.nodes[c, 0]) < CROWD_SPACINGS * self.spacing
-        return c[close & ~self.on_axis[c]]
+        before = polygon_volume(state.nodes, edges)
+        nodes, on_plate = state.nodes.copy(), state.on_plate.copy()
+        nodes[x] = np.column_stack([u, np.zeros(len(x))])
+        on_plate[x] = True
+        record = {"n_contact": len(x), "volume_contact": polygon_volume(nodes, edges) - before}
+        close = np.abs(u - nodes[c, 0]) < CROWD_SPACINGS * self.spacing
+        retired = c[close & ~state.on_axis[c]]
+        return replace(state, nodes=nodes, on_plate=on_plate), retired, record
 
-    def _remove_crowded(self, start_domain: AlphaShape, waiting: NDArray, retired: NDArray) -> None:
+    def remove_crowded(
+        self,
+        state: NodeState,
+        start_domain: AlphaShape,
+        waiting: NDArray,
+        retired: NDArray,
+        region: NDArray | None = None,
+    ) -> tuple[NodeState, dict]:
         """Remove one node of each pair closer than ``nem.remove_length`` local spacings, and
         the ``waiting`` nodes (``contact.land``) inside the fluid: such a node has reached the
         plate where a plate node already is, so it merges into it (left waiting above a
         stagnation point, nodes pile up on the axis until two nearly coincide and the solve goes
         unstable). A waiting free-surface node stays: the
-        surface is its polygon. The ``retired`` contact nodes (``_advance_contact_line``) go too.
+        surface is its polygon. The ``retired`` contact nodes (``advance_contact_line``) go too.
 
         Which one (an interior, plate or axis node; never a corner, never a free-surface node)
         is ``cloud.removal_plan``'s choice. The removal is undone for this step if the α-shape
         of the thinned cloud leaves a node out, opens a hole (more free edges) or changes the
         fluid volume by more than REMOVAL_VOLUME_RTOL; its volume change is recorded. (The
         cloud before the removal may itself leave a crowded node out: that is what it cures.)
+        Returns the state and the record.
         """
-        n = len(self.nodes)
+        n = len(state.nodes)
         # boundary bits: the last domain's for the old nodes, the masks for the new ones (a
         # new node on the free surface is not known to be there yet: it is kept as interior
         # only if its partner is interior too, see removal_plan)
         bits = np.zeros(n, dtype=np.int64)
         bits[: len(start_domain.nodes)] = start_domain.node_flags
-        bits |= cloud.ON_LATERAL * self.on_lateral
-        bits |= cloud.ON_PLATE * self.on_plate | cloud.ON_AXIS * self.on_axis
-        gone = cloud.removal_plan(self.nodes, self.target, bits, self.scene.nem.remove_length)
+        bits |= cloud.ON_LATERAL * state.on_lateral
+        bits |= cloud.ON_PLATE * state.on_plate | cloud.ON_AXIS * state.on_axis
+        gone = cloud.removal_plan(state.nodes, state.target, bits, self.remove_length)
         merged = waiting[(bits[waiting] & (cloud.ON_FREE | cloud.ON_LATERAL)) == 0]
         gone = np.union1d(np.union1d(gone, merged), retired).astype(np.intp)
         if not len(gone):
-            return
+            return state, {}
         keep = np.ones(n, dtype=bool)
         keep[gone] = False
-        inside = self.inside
-        before = self._shape(self.nodes, self.target, inside)
+        inside = state.inside
+        before = self.shape(state.nodes, state.target, inside, region)
         try:
-            after = self._alpha_shape(
-                self.nodes[keep], self.target[keep], None if inside is None else inside[keep]
+            after = self.alpha_shape(
+                state.nodes[keep],
+                state.target[keep],
+                None if inside is None else inside[keep],
+                region,
             )
         except BlowUp:
-            return  # it would tear the film: keep the crowded nodes this step
+            return state, {}  # it would tear the film: keep the crowded nodes this step
         change = after.volume - before.volume
         if abs(change) > REMOVAL_VOLUME_RTOL * before.volume or cloud.free_edge_count(
             after
         ) > cloud.free_edge_count(before):
-            return
-        self._keep_nodes(keep)
-        self.cloud_record = {
-            **self.cloud_record,
-            "n_removed": len(gone),
-            "volume_removed": float(change),
-        }
+            return state, {}
+        return state.kept(keep), {"n_removed": len(gone), "volume_removed": float(change)}
 
 
 def _same(a: NDArray | None, b: NDArray | None) -> bool:

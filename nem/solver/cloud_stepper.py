@@ -14,7 +14,8 @@ the scene's initial one, not a solve.
 
 The cloud follows the film (``nem.solver.cloud``, DESIGN §3): stretched material edges get a
 node, of crowded pairs one node goes (``nem.solver.cloud_edits``), both measured in the nodes'
-local target spacing, which is also what α is measured against. ``propose_dt`` is the largest
+local target spacing, which is also what α is measured against; the stepper owns the
+``CloudEdits`` that does them and hands it its ``NodeState``. ``propose_dt`` is the largest
 step the criteria of ``nem.solver.timestep`` allow; a step that fails restores the state it
 started from and raises ``StepRejected``.
 """
@@ -30,14 +31,13 @@ from nem.errors import BlowUp, InputError, StepRejected
 from nem.geometry.alpha_shape import ON_FREE
 from nem.geometry.boundary import nearest_distances, on_line, plate_and_axis
 from nem.geometry.delaunay import nodal_spacing
-from nem.geometry.polygon import crosses_itself, small_pockets
 from nem.io import Snapshot, header_for
 from nem.layout import initial_nodes, validate_meridian_nodes
 from nem.linalg import LINEAR_RECORD, NO_SOLVE_RECORD, LinearSolver
 from nem.physics import orientation
 from nem.scene import Scene
 from nem.solver import cloud, inertia
-from nem.solver.cloud_edits import CloudEdits, cloud_record
+from nem.solver.cloud_edits import HISTORIES, NODE_ARRAYS, CloudEdits, NodeState, cloud_record
 from nem.solver.contact import land
 from nem.solver.discretisation import (
     CloudProblem,
@@ -48,9 +48,9 @@ from nem.solver.discretisation import (
 )
 from nem.solver.timestep import (
     MAX_STEP_SPACINGS,
-    RETRY_FACTOR,
     TimeStep,
     proposed_step,
+    step_or_restore,
     travel,
 )
 from nem.solver.volume import polygon_volume, restore_volume
@@ -58,11 +58,6 @@ from nem.solver.volume import polygon_volume, restore_volume
 # A solve whose fastest node moves this many times the fastest of the step before is refused:
 # Stokes flow changes smoothly with the geometry, and such a jump is a node held by a sliver.
 SPEED_JUMP = 100.0
-# With nem.carried_region a pocket of air (a clockwise loop of the boundary) smaller than this
-# many target cells s_r s_z is closed: the carried boundary never closes one by itself, so a
-# trapped pocket would only shrink until its triangles degenerate, and a cloud does not resolve
-# a pocket smaller than its cells.
-POCKET_CELLS = 0.1
 
 # What a failed step restores (every update rebinds these attributes, none mutates them).
 STATE = (
@@ -85,11 +80,11 @@ STATE = (
 )
 
 
-class CloudStepper(CloudEdits):
+class CloudStepper:
     """The cloud of one scene with a ``discretisation`` of Stokes on it (driver protocol: see
     ``nem.driver``).
 
-    Node insertion and removal come from ``CloudEdits`` (``nem.solver.cloud_edits``); the
+    Node insertion and removal come from its ``edits`` (``nem.solver.cloud_edits``); the
     solve, the nodal velocity gradient and the inertia terms from the discretisation's
     ``prepare``-d object ``discrete`` (``nem.solver.discretisation``).
     """
@@ -125,8 +120,7 @@ class CloudStepper(CloudEdits):
         # nodes off the free surface of the last domain: with the local spacing, triangles at
         # them are kept whatever their size (no hole opens inside a Lagrangian film)
         self.inside: NDArray | None = None
-        # the last α-shape and the (nodes, target, inside) it was built from (CloudEdits._shape)
-        self._shape_memo: tuple | None = None
+        self.edits = CloudEdits(o, local=self.spacing_rule.local, spacing=self.spacing)
         # the last domain's boundary carried by the nodes (b, 2, 2), within a step only
         self.region: NDArray | None = None
         self.a = np.broadcast_to(np.eye(3) / 3.0, (n, 3, 3)).copy()
@@ -150,7 +144,7 @@ class CloudStepper(CloudEdits):
         ``scheme`` overrides the scene's (the midpoint predictor uses backward Euler).
         """
         tic = time.perf_counter()
-        self.domain = self._alpha_shape(self.nodes, self.target, self.inside)
+        self.domain = self.edits.alpha_shape(self.nodes, self.target, self.inside, self.region)
         if self.layers is None:
             self.layers = self.spacing_rule.layers(self.domain)
         if self.spacing_rule.local:
@@ -196,15 +190,7 @@ class CloudStepper(CloudEdits):
         A step that fails (a move too long for the cloud, a torn α-shape, shape functions or a
         solve that fail) restores the state and raises ``StepRejected`` with a smaller Δt.
         """
-        saved = {name: getattr(self, name) for name in STATE}
-        try:
-            self._step(dt)
-        except BlowUp as exc:
-            for name, value in saved.items():
-                setattr(self, name, value)
-            if isinstance(exc, StepRejected):
-                raise
-            raise StepRejected(exc.reason, RETRY_FACTOR * dt) from exc
+        step_or_restore(self, STATE, self._step, dt)
 
     def snapshot(self) -> Snapshot:
         n = len(self.nodes)
@@ -237,6 +223,16 @@ class CloudStepper(CloudEdits):
         return Snapshot(self.nodes.copy(), self.domain.triangles, point_data, record)
 
     # -- pieces ------------------------------------------------------------------------------
+    def node_state(self) -> NodeState:
+        """The per-node state the cloud's ``edits`` take (``cloud_edits.NodeState``)."""
+        return NodeState(**{name: getattr(self, name) for name in (*NODE_ARRAYS, *HISTORIES)})
+
+    def _take(self, state: NodeState, record: dict) -> None:
+        """Adopt an edited ``state`` and add the edit's ``record`` to the step's."""
+        for name in (*NODE_ARRAYS, *HISTORIES):
+            setattr(self, name, getattr(state, name))
+        self.cloud_record = {**self.cloud_record, **record}
+
     def velocity_gradient(self) -> NDArray:
         """Nodal L (n, 3, 3) of the current solution, from the discretisation."""
         if self._gradient is not None and self._gradient[0] is self.solution:
@@ -283,7 +279,8 @@ class CloudStepper(CloudEdits):
             # step takes the gradient of that solve: both halves second order in Δt
             self.a = self._orientation_step(start_a, 0.5 * dt)
             self._move(start, 0.5 * dt, self.solution.velocity)
-            self._carry_region(start_domain, dt, start + 0.5 * dt * self.solution.velocity)
+            half = start + 0.5 * dt * self.solution.velocity
+            self.region = self.edits.carried_region(start_domain, self.nodes, self.target, dt, half)
             self.solve(0.5 * dt, "euler")
         # AB2: a and the nodes take their rates at t_n + Δt/2, extrapolated from the last two
         # solves (second order with one solve a step)
@@ -302,12 +299,16 @@ class CloudStepper(CloudEdits):
         self.cloud_record = cloud_record()
         if self.scene.time.volume_correction or not self.discretisation.linear_boundary:
             self._restore_volume(start, start_domain, moved)
-        retired = self._advance_contact_line(start_domain)
-        self._carry_region(start_domain, dt, start + dt * velocity)
-        if self.scene.nem.split_length > 0.0:
-            self._split_long_edges(start, start_domain)
-        if self.scene.nem.remove_length > 0.0 or len(waiting) or len(retired):
-            self._remove_crowded(start_domain, waiting, retired)
+        edits = self.edits
+        state, retired, record = edits.advance_contact_line(self.node_state(), start_domain)
+        self._take(state, record)
+        reached = start + dt * velocity
+        self.region = edits.carried_region(start_domain, self.nodes, self.target, dt, reached)
+        if edits.split_length > 0.0:
+            self._take(*edits.split_long_edges(self.node_state(), start, start_domain, self.region))
+        if edits.remove_length > 0.0 or len(waiting) or len(retired):
+            state = self.node_state()
+            self._take(*edits.remove_crowded(state, start_domain, waiting, retired, self.region))
         self.solve(dt)
         self.region = None
         self._check_speed_jump(fastest)
@@ -325,31 +326,6 @@ class CloudStepper(CloudEdits):
             - r["volume_contact"]
             - r["volume_removed"],
         }
-
-    def _carry_region(self, start_domain, dt: float, moved: NDArray) -> None:
-        """With ``nem.carried_region``: the last domain's boundary at the nodes' positions is the
-        fluid region the next α-shapes of this step keep (``alpha_shape(region=...)``).
-
-        A step whose boundary crosses itself under the move ``moved`` = start + Δt v is refused
-        (StepRejected): the even–odd rule would count a loop the move turned over as fluid. The
-        snaps that follow the move at any Δt (a node put on the plate or on the axis, a
-        contact-line landing, the volume correction) are not judged: a step that only they
-        make cross would be refused at every Δt.
-        Pockets of air smaller than POCKET_CELLS target cells are left out of the region: they
-        close (``polygon.small_pockets``).
-        """
-        if not self.scene.nem.carried_region:
-            return
-        edges = start_domain.boundary_edges
-        cell = np.prod(self.target, axis=1)
-        edges = edges[~small_pockets(start_domain.nodes, edges, cell, POCKET_CELLS)]
-        if crosses_itself(moved[edges]):
-            raise StepRejected(
-                f"the carried boundary crosses itself in a step of {dt:g} s: "
-                "the step is too long for the rim",
-                RETRY_FACTOR * dt,
-            )
-        self.region = self.nodes[edges]
 
     def _initial_state(self) -> Solution:
         """Step 0 of an inertial run: the scene's uniform velocity, zero on the plate nodes.

@@ -13,19 +13,21 @@ Each criterion bounds one thing a step does to the cloud (DESIGN §3, adaptive t
   much per step (its entries are in [0, 1]).
 
 Pure numpy on nodal (or vertex) arrays, so the NEM and the FEM steppers share it
-(:func:`proposed_step`). The defaults
-below are the scene's defaults (``nem.scene``); ``docs/decisions/0006-step-criteria.md`` says
-why each.
+(:func:`proposed_step`), and the undoing of a failed step (:func:`step_or_restore`). The
+defaults below are the scene's defaults (``nem.scene``); ``docs/decisions/0006-step-criteria.md``
+says why each.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from nem.errors import BlowUp, StepRejected
 from nem.physics import orientation
 
 #: Default max |L| Δt: half a unit of shear per step (the thin-film runs of the stability study).
@@ -126,3 +128,23 @@ def proposed_step(
         rate = orientation.rate(a, L, k=s.k, Dr=s.Dr, closure=s.closure)
         bounds["orientation"] = orientation_bound(rate, time.orientation_per_step)
     return largest_step(bounds)
+
+
+def step_or_restore(
+    stepper: object, state: Iterable[str], step: Callable[[float], None], dt: float
+) -> None:
+    """``step(dt)``; if it fails (BlowUp), rebind the attributes named in ``state`` of ``stepper``
+    to what they were before and raise ``StepRejected`` (a StepRejected keeps its own retry
+    Δt, any other BlowUp retries at RETRY_FACTOR Δt). Every update of a stepper rebinds its
+    state attributes, none mutates them, so the saved references are the state the step began
+    from (``tests/test_adaptive.py``: a refused step leaves the stepper as it was).
+    """
+    saved = {name: getattr(stepper, name) for name in state}
+    try:
+        step(dt)
+    except BlowUp as exc:
+        for name, value in saved.items():
+            setattr(stepper, name, value)
+        if isinstance(exc, StepRejected):
+            raise
+        raise StepRejected(exc.reason, RETRY_FACTOR * dt) from exc
