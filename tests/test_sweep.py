@@ -10,6 +10,7 @@ import pytest
 from nem.errors import InputError
 from nem.io import SeriesWriter, header_for, read_summary
 from nem.scene import SceneError, load_scene
+from nem.sweep import METRICS
 from nem.sweep.case import (
     CASE_FILE,
     MAX_ID_LENGTH,
@@ -22,7 +23,7 @@ from nem.sweep.case import (
     scene_hash,
 )
 from nem.sweep.overrides import flatten, parse_assignments, parse_value
-from nem.sweep.plots import plot_sweep
+from nem.sweep.plots import LABELS, plot_sweep
 from nem.sweep.progress import CaseProgress
 from nem.sweep.results import columns, csv_text, json_text
 from nem.sweep.spec import SweepError, load_sweep, parse_sweep
@@ -273,6 +274,8 @@ def test_results_name_every_grid_key_and_plots_are_written(tmp_path):
     table = list(csv.DictReader(io.StringIO(csv_text(sweep, rows))))
     assert list(table[0]) == columns(sweep)
     assert list(table[0])[:4] == ["case_id", "solver", "suspension.Np", "time.dt"]
+    # one list of end-of-run figures: the csv columns, the plot labels, ``--plot``'s choices
+    assert list(table[0])[6:-1] == list(METRICS) == list(LABELS)
     assert [r["status"] for r in table] == ["ok", "failed", "ok", "failed"]
     assert table[2]["suspension.Np"] == "7" and table[2]["resumed"] == "false"
     assert float(table[2]["h_axis"]) == rows[2]["h_axis"]

@@ -7,14 +7,15 @@ file → validated cases), ``case`` (case ids, scene hashes, running one case in
 Only ``engine`` and ``runner`` import dask, and only when called.
 """
 
-#: The end-of-run figures of a case that a sweep can plot against its grid keys.
+#: The end-of-run figures of a case, in the order of their ``sweep.csv`` columns
+#: (``nem.sweep.results``); a sweep can plot each against its grid keys.
 METRICS = (
+    "steps",
+    "t_end",
     "h_axis",
     "volume_drift",
     "min_eig_a",
     "max_eig_a",
     "h_solids",
     "wall_s",
-    "t_end",
-    "steps",
 )

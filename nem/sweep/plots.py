@@ -17,16 +17,16 @@ from nem.io import atomic_write
 from nem.sweep.case import format_value
 from nem.sweep.spec import Sweep
 
-#: axis label and scale factor of each metric (lengths in mm)
+#: axis label and scale factor of each metric (lengths in mm), in the order of ``METRICS``
 LABELS = {
+    "steps": ("steps done", 1.0),
+    "t_end": ("t at the last step [s]", 1.0),
     "h_axis": ("centre height h_axis at the end [mm]", 1e3),
     "volume_drift": ("volume drift V_end / V_0 − 1", 1.0),
     "min_eig_a": ("min eigenvalue of a over the run", 1.0),
     "max_eig_a": ("max eigenvalue of a over the run", 1.0),
     "h_solids": ("dry (solids) thickness on the axis at the end [µm]", 1e6),
     "wall_s": ("wall time of the case [s]", 1.0),
-    "t_end": ("t at the last step [s]", 1.0),
-    "steps": ("steps done", 1.0),
 }
 MAX_LEGEND = 16  # more lines than this and a legend hides the plot
 LOG_RATIO = 10.0  # positive values spanning a decade or more are shown on a log axis

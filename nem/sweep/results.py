@@ -20,24 +20,14 @@ from pathlib import Path
 from typing import Any
 
 from nem.io import atomic_write
+from nem.sweep import METRICS
 from nem.sweep.case import format_value
 from nem.sweep.spec import Sweep
-
-FIGURES = (
-    "steps",
-    "t_end",
-    "h_axis",
-    "volume_drift",
-    "min_eig_a",
-    "max_eig_a",
-    "h_solids",
-    "wall_s",
-)
 
 
 def columns(sweep: Sweep) -> list[str]:
     """The header of ``sweep.csv``."""
-    return ["case_id", "solver", *sweep.grid, "status", "reason", *FIGURES, "resumed"]
+    return ["case_id", "solver", *sweep.grid, "status", "reason", *METRICS, "resumed"]
 
 
 def _cell(value: Any) -> str:
