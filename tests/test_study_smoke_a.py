@@ -110,7 +110,7 @@ def test_stability_helpers():
     assert sweep([0.04, 0.01, 0.02], [True, True, True]).max_stable_dt() == 0.04
     assert sweep([0.01, 0.02], [False, True]).max_stable_dt() is None
     assert sweep([0.01], [True]).name == "exact_euler"  # NEM's figure keys as before FEM
-    fem = SchemeSweep("exact", "midpoint", "fem-p1p0-stab", [])
+    fem = SchemeSweep("exact", "midpoint", "fem_p1p0_stab", [])
     assert fem.name == "exact_midpoint_fem_p1p0_stab"
 
 
@@ -151,3 +151,17 @@ def test_loglog_slope():
     assert loglog_slope(dt, [3 * d**2 for d in dt]) == pytest.approx(2.0)
     assert loglog_slope(dt, [-3 * d**2 for d in dt]) == pytest.approx(2.0)  # |y|
     assert np.isnan(loglog_slope(dt, [0.0, float("nan"), 1.0]))
+
+
+def test_every_stability_method_is_a_registered_solver_with_its_own_figure_keys():
+    from nem.registry import SOLVERS
+    from verification.study_ebp import solver_for
+    from verification.study_stability.dt_sweep import CONFIGS, SchemeSweep
+    from verification.study_stability.long_run import FOLLOWERS, sizes
+
+    methods = {m for *_, m in CONFIGS} | set(FOLLOWERS) | set(sizes(False)[1])
+    assert all(solver_for(m, None)[0] in SOLVERS for m in methods)
+    names = [SchemeSweep(o, p, m, []).name for o, p, m in CONFIGS]
+    assert len(set(names)) == len(names)  # no two schemes write the same figure keys
+    remesh = SchemeSweep("exact", "midpoint", "fem_p2p1_remesh", [])
+    assert remesh.solver == "fem-p2p1 + remesh" and remesh.name.endswith("_fem_p2p1_remesh")

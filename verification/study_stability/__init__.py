@@ -7,15 +7,18 @@ V_end / V_0 − 1 of the α-shape domain (the fluid is incompressible: any drift
 
 - Δt sweep on the paper drop to a fixed end time, for each orientation integrator (euler = the
   seed's eq. 28, rk4, exact) with the Euler node update (the seed's eq. 27), for the exact
-  integrator with the midpoint and the Adams–Bashforth 2 node updates, and for FEM P1–P0-stab
-  with the midpoint rule; h_axis at the end against the smallest Δt of the same scheme shows
-  the time-discretisation error.
+  integrator with the midpoint and the Adams–Bashforth 2 node updates, and with the midpoint
+  rule for FEM P1–P0-stab (ALE without remeshing) and for the finite elements that follow the
+  process, PFEM P2–P1 on NEM's cloud and FEM P2–P1 with remeshing; h_axis at the end against
+  the smallest Δt of the same scheme shows the time-discretisation error.
 - N_p sweep (coupling strength) on the paper drop.
 - Node clouds: the layered (co-circular) initial clouds of the drop and the flat film against
   the same clouds with interior nodes jittered.
 - Thin films: the flat film with h/R down to 1e-3 (isotropic spacing, so the node count grows as
   R/h), thickness against Emslie–Bonner–Peck.
-- A long run of the paper drop: how many steps survive, why it stops, what it costs in volume.
+- A long run of the paper drop: how many steps survive, why it stops, what it costs in volume;
+  its adaptive case (the 60 s scene's steps and cloud) also for PFEM P2–P1 and FEM P2–P1 with
+  remeshing, on a coarser cloud.
 
 A case is called *stable* when it finishes, keeps every eigenvalue of a in [−EIG_TOL, 1 + EIG_TOL]
 and drifts by at most VOLUME_TOL in volume.

@@ -1,5 +1,6 @@
 """Δt sweep on the paper drop to a fixed end time, for each orientation integrator and node update
-(NEM), and for the FEM baseline with the midpoint rule.
+(NEM), and with the midpoint rule for the FEM baseline (ALE without remeshing), for PFEM P2–P1
+on NEM's cloud and for FEM P2–P1 with remeshing (``verification.study_ebp.SOLVERS``).
 
 h_axis at the end against the smallest Δt of the same scheme measures the time-discretisation
 error; the largest Δt below which every run is stable is the scheme's stability limit.
@@ -11,22 +12,26 @@ import math
 from dataclasses import dataclass
 
 from verification.fits import loglog_slope
+from verification.study_ebp import solver_for
 from verification.study_stability.runs import (
     CELL_HEADERS,
     RunSummary,
     figure_key,
+    method_label,
     run_case,
     yes_no,
 )
 
 T_END = 0.32  # s: a whole number of steps for every Δt below
-CONFIGS = (  # (orientation method, node update, solver)
+CONFIGS = (  # (orientation method, node update, method of study_ebp.SOLVERS)
     ("euler", "euler", "nem"),
     ("rk4", "euler", "nem"),
     ("exact", "euler", "nem"),
     ("exact", "midpoint", "nem"),
     ("exact", "ab2", "nem"),
-    ("exact", "midpoint", "fem-p1p0-stab"),
+    ("exact", "midpoint", "fem_p1p0_stab"),
+    ("exact", "midpoint", "pfem_p2p1"),
+    ("exact", "midpoint", "fem_p2p1_remesh"),
 )
 
 
@@ -41,14 +46,18 @@ class DtRun:
 class SchemeSweep:
     orientation: str
     node_update: str
-    solver: str
+    method: str  # of study_ebp.SOLVERS, or "nem"
     runs: list[DtRun]
 
     @property
     def name(self) -> str:
         """Figure-key name: NEM's keep the names they had before FEM joined the sweep."""
-        suffix = "" if self.solver == "nem" else "_" + self.solver.replace("-", "_")
+        suffix = "" if self.method == "nem" else "_" + self.method
         return f"{self.orientation}_{self.node_update}{suffix}"
+
+    @property
+    def solver(self) -> str:
+        return method_label(self.method)
 
     @property
     def dts(self) -> list[float]:
@@ -68,7 +77,8 @@ def sweep(drop, n_nodes: int, quick: bool) -> list[SchemeSweep]:
     """Run every scheme of CONFIGS at every Δt."""
     dts = [0.02, 0.08, 0.32] if quick else [0.005, 0.01, 0.02, 0.04, 0.08, 0.16, 0.32]
     out = []
-    for orient, pos, solver in CONFIGS:
+    for orient, pos, method in CONFIGS:
+        solver, overrides = solver_for(method, drop)
         summaries = []
         for dt in dts:
             scene = drop.with_overrides(
@@ -78,16 +88,17 @@ def sweep(drop, n_nodes: int, quick: bool) -> list[SchemeSweep]:
                     "time.steps": round(T_END / dt),
                     "time.orientation_method": orient,
                     "time.position_update": pos,
+                    **overrides,
                 }
             )
-            label = f"dt {solver} {orient}_{pos} Δt={dt:g}"
+            label = f"dt {method} {orient}_{pos} Δt={dt:g}"
             summaries.append(run_case(label, scene, solver)[0])
         ref = summaries[0].h_axis_end if summaries[0].stable else math.nan
         runs = [
             DtRun(dt, s, abs(s.h_axis_end / ref - 1.0) if s.finished else math.nan)
             for dt, s in zip(dts, summaries, strict=True)
         ]
-        out.append(SchemeSweep(orient, pos, solver, runs))
+        out.append(SchemeSweep(orient, pos, method, runs))
     return out
 
 

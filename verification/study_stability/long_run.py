@@ -6,7 +6,8 @@ from dataclasses import dataclass
 
 from nem.scene import load_scene
 from verification.report import REPO
-from verification.study_stability.runs import RunSummary, run_case
+from verification.study_ebp import solver_for
+from verification.study_stability.runs import RunSummary, method_label, run_case
 
 
 @dataclass(frozen=True)
@@ -23,8 +24,15 @@ class LongRun:
 
 
 def sizes(quick: bool) -> tuple[int, tuple[str, ...]]:
-    """(steps, solvers): QUICK runs NEM only."""
-    return (100, ("nem",)) if quick else (1000, ("nem", "fem-p1p0-stab"))
+    """(steps, methods of ``study_ebp.SOLVERS``): QUICK runs NEM only."""
+    return (100, ("nem",)) if quick else (1000, ("nem", "fem_p1p0_stab"))
+
+
+#: The finite elements that follow the process (``study_ebp.SOLVERS``), run in the adaptive case
+#: next to NEM's, on FOLLOWER_NODES nodes: on the full cloud their run costs more than the
+#: study's budget. QUICK leaves them out (the Δt sweep runs them).
+FOLLOWERS = ("pfem_p2p1", "fem_p2p1_remesh")
+FOLLOWER_NODES = 300
 
 
 # The settings of the long-run scene (scenes/paper_drop_60s.toml) the adaptive case takes over
@@ -55,19 +63,28 @@ def adaptive_settings() -> dict:
 
 
 def sweep(drop, n_nodes: int, quick: bool) -> list[LongRun]:
-    steps, solvers = sizes(quick)
-    cases = [(solver, {}, "") for solver in solvers]
+    steps, methods = sizes(quick)
+    cases = [(method, {}, "") for method in methods]
     cases += [("nem", {"nem.split_length": 0.0}, "no_insertion")]
-    cases += [("nem", {"time.end": steps * drop.time.dt, **adaptive_settings()}, "adaptive")]
+    adaptive = {"time.end": steps * drop.time.dt, **adaptive_settings()}
+    cases += [("nem", adaptive, "adaptive")]
+    followers = () if quick else FOLLOWERS
+    cases += [(method, adaptive, "adaptive") for method in followers]
     runs = []
-    for solver, extra, name in cases:
-        base = drop.with_overrides({"geometry.nodes": n_nodes, "time.steps": steps})
-        scene = base.with_overrides(extra)
-        label = {"": solver, "no_insertion": f"{solver}, no node insertion"}.get(
-            name, f"{solver}, adaptive steps and local cloud"
+    for method, extra, name in cases:
+        solver, overrides = solver_for(method, drop)
+        nodes = FOLLOWER_NODES if method in FOLLOWERS else n_nodes
+        base = drop.with_overrides({"geometry.nodes": nodes, "time.steps": steps})
+        scene = base.with_overrides({**extra, **overrides})
+        shown = method_label(method)
+        label = {"": shown, "no_insertion": f"{shown}, no node insertion"}.get(
+            name, f"{shown}, adaptive steps and local cloud"
         )
-        if solver != "nem":
-            key = f"stability.long_run.{solver.replace('-', '_')}"
+        if method in FOLLOWERS:
+            label += f" ({nodes} nodes)"
+            key = f"stability.long_run.adaptive_{method}"
+        elif method != "nem":
+            key = f"stability.long_run.{method}"
         else:
             key = "stability.long_run" + (f".{name}" if name else "")
         s, records = run_case(f"long run {label}", scene, solver=solver)
@@ -76,13 +93,17 @@ def sweep(drop, n_nodes: int, quick: bool) -> list[LongRun]:
 
 
 def report_sweep(report, runs: list[LongRun], drop, n_nodes: int, quick: bool) -> None:
-    steps, solvers = sizes(quick)
+    steps, methods = sizes(quick)
     dt = drop.time.dt
+    solvers = " and ".join(map(method_label, methods))
+    followers = " and ".join(map(method_label, FOLLOWERS))
     report.text(
         f"### Long run\n\nThe paper drop at the paper's Δt = {dt:g} s for {steps} steps "
         f"(t = {steps * dt:g} s, {steps / drop.time.steps:.3g}× the paper's run), {n_nodes} "
-        f"nodes, {' and '.join(solvers)} (FEM: the cheapest pair, ALE without remeshing; QUICK "
-        "runs NEM only). The film thins and spreads radially, so the radial spacing grows "
+        f"nodes, {solvers} (FEM: the cheapest pair, ALE without remeshing; QUICK runs NEM "
+        "only). The adaptive case (the long-run scene's steps and cloud) also runs the finite "
+        f"elements that follow the process, {followers}, on {FOLLOWER_NODES} nodes (not in "
+        "QUICK). The film thins and spreads radially, so the radial spacing grows "
         "against the fixed α·h of the α-shape (DESIGN §3). NEM inserts a node on every material "
         f"edge longer than `nem.split_length` = {drop.nem.split_length:g} spacings; the run also "
         "shows what happens without it (split_length = 0)."

@@ -12,6 +12,7 @@ import numpy as np
 from nem import driver
 from nem.errors import BlowUp
 from nem.registry import make_stepper
+from verification.study_ebp import solver_for
 
 # exact and rk4 keep a in the physical set to round-off; 1e-9 separates that from real overshoot
 EIG_TOL = 1e-9
@@ -175,6 +176,13 @@ def run_case(label: str, scene, solver: str = "nem", nodes=None) -> tuple[RunSum
         flush=True,
     )
     return s, res.records
+
+
+def method_label(method: str) -> str:
+    """The solver of a method of ``study_ebp.SOLVERS`` ("nem" too), and "+ remesh" for ALE with
+    remeshing."""
+    solver, overrides = solver_for(method, None)
+    return solver + (" + remesh" if overrides.get("fem.remesh") else "")
 
 
 def figure_key(x: float) -> str:
