@@ -1,12 +1,12 @@
-"""The cloud's edits in a step: node insertion, contact-line landing and node removal.
+"""The cloud's edits in a step: the carried region, contact-line landing, insertion, removal.
 
 ``nem.solver.cloud`` plans them (pure functions of arrays); :class:`CloudEdits`, a component
 of the cloud layer (``nem.solver.cloud_stepper.CloudStepper`` owns one), carries them out. It
-holds the settings they need (``nem.alpha``, ``nem.split_length``, ``nem.remove_length``, the
-spacing rule, Δ₀) and the last α-shape it built; each edit takes the per-node state
-(:class:`NodeState`) and the step's carried boundary ``region`` (``nem.carried_region``) and
-returns the edited state with what it adds to the step's ``cloud_record``. Its
-``alpha_shape`` (the fluid domain of a cloud, or BlowUp) is also the stepper's.
+holds the settings they need (``nem.alpha``, ``nem.split_length``, ``nem.remove_length``,
+``nem.carried_region``, the spacing rule, Δ₀) and the last α-shape it built; each edit takes
+the per-node state (:class:`NodeState`) and the step's carried boundary ``region`` and returns
+the edited state with what it adds to the step's ``cloud_record``. Its ``alpha_shape`` (the
+fluid domain of a cloud, or BlowUp) is also the stepper's.
 """
 
 from __future__ import annotations
