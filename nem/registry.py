@@ -1,7 +1,8 @@
 """Registry of solvers: ``nem run --solver NAME`` → a stepper for the scene.
 
-What only the thin-film model carries (surface tension, evaporation) is refused here, once for
-every Stokes stepper, before one is built.
+What a solver does not model is refused here, once for every stepper, before one is built:
+surface tension except by the solvers of ``SURFACE_TENSION``, evaporation except by the
+thin-film model.
 """
 
 from __future__ import annotations
@@ -24,6 +25,8 @@ SOLVERS: dict[str, str] = {
 }
 #: Solvers that carry fluid.surface_tension > 0 and [evaporation].
 THIN_FILM = ("lubrication",)
+#: Solvers that carry fluid.surface_tension > 0 (docs/capillarity.md).
+SURFACE_TENSION = ("nem", *THIN_FILM)
 
 
 def check_supported(scene: Scene, name: str) -> None:
@@ -31,10 +34,11 @@ def check_supported(scene: Scene, name: str) -> None:
     if name in THIN_FILM:
         return
     gamma = scene.fluid.surface_tension
-    if gamma > 0.0:
+    if gamma > 0.0 and name not in SURFACE_TENSION:
         raise InputError(
             f"fluid.surface_tension = {gamma!r} is not allowed with --solver {name}: "
-            "fluid.surface_tension > 0 is supported only by --solver lubrication"
+            "fluid.surface_tension > 0 is supported only by --solver "
+            + " and --solver ".join(SURFACE_TENSION)
         )
     if scene.evaporation.active:
         raise InputError(

@@ -21,7 +21,7 @@ Sections and fields (``*`` = required; defaults otherwise)
     ``viscosity`` * [Pa s] > 0; ``density`` * [kg/m3] > 0; exactly one of ``omega`` [rad/s] >= 0
     or ``omega_rpm`` [rpm] >= 0 (stored as ``omega`` in rad/s); ``gravity`` [m/s2] >= 0, acting
     in −z (default 0); ``surface_tension`` γ [N/m] >= 0 (default 0; > 0 only with ``--solver
-    lubrication``).
+    nem`` or ``--solver lubrication``, ``nem.registry``).
 ``[suspension]`` *
     ``Np`` * >= 0; ``Dr`` * [1/s] >= 0; at most one of ``k`` in [-1, 1] or ``aspect_ratio`` >= 1
     (k = (r² − 1)/(r² + 1)), default k = 1 (the seed's k ≈ 1); ``closure`` in

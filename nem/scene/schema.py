@@ -112,7 +112,7 @@ class Fluid(Section):
     density: float = rule_field(Number(gt=0, unit="kg/m3"))
     omega: float = rule_field(Number(ge=0, unit="rad/s"))
     gravity: float = rule_field(Number(ge=0, unit="m/s2"), default=0.0)
-    # the free surface's tension γ; only the thin-film model carries it (nem.registry)
+    # the free surface's tension γ; the solvers that carry it: nem.registry.SURFACE_TENSION
     surface_tension: float = rule_field(Number(ge=0, unit="N/m"), default=0.0)
 
     @property

@@ -64,6 +64,16 @@ class CloudProblem:
     film: Any  # nem.exact_solutions flat film at the lateral side, or None
     inertia: InertiaStep | None
     linear: LinearSolver
+    surface_tension: float = 0.0
+
+    def free_surface_edges(self) -> NDArray:
+        """The α-shape's boundary edges (b, 2) on the free surface: neither both nodes on the
+        plate, nor both on the axis, nor both on the lateral side."""
+        edges = self.domain.boundary_edges
+        off = np.ones(len(edges), dtype=bool)
+        for mask in (self.on_plate, self.on_axis, self.on_lateral):
+            off &= ~mask[edges].all(axis=1)
+        return edges[off]
 
 
 def scene_problem(
@@ -76,9 +86,9 @@ def scene_problem(
     inertia: InertiaStep | None,
     linear: LinearSolver,
 ) -> CloudProblem:
-    """The scene's problem on a cloud: centrifugal ρω²r and gravity, and at a lateral side the
-    flat film of the current thickness there (``nem.exact_solutions.flat_film``); ``flags`` are the
-    (on_plate, on_axis, on_lateral) node masks."""
+    """The scene's problem on a cloud: centrifugal ρω²r and gravity, the surface tension, and at a
+    lateral side the flat film of the current thickness there (``nem.exact_solutions.flat_film``);
+    ``flags`` are the (on_plate, on_axis, on_lateral) node masks."""
     f = scene.fluid
     rho_w2, rho_g = f.density * f.omega**2, f.density * f.gravity
 
@@ -105,6 +115,7 @@ def scene_problem(
         film=film,
         inertia=inertia,
         linear=linear,
+        surface_tension=f.surface_tension,
     )
 
 

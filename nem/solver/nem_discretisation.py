@@ -5,7 +5,8 @@ The seed's discretisation (Cueto et al. 2008, §Discrete model) as a
 α-shape (``nem.solver.problem.integration_rule``; with Gauss integration and an evolving
 orientation also an SCNI rule, whose smoothed gradients are the nodal ones: the seed's eq. 30 is
 undefined at the nodes), ``solve`` assembles and solves the mixed problem
-(``nem.solver.stokes``), and the nodal velocity gradient is the SCNI-smoothed one.
+(``nem.solver.stokes``), with the capillary load of ``nem.physics.capillarity`` on the nodal
+velocity dofs of the free surface, and the nodal velocity gradient is the SCNI-smoothed one.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from nem.errors import BlowUp, InputError
-from nem.physics import kinematics
+from nem.physics import capillarity, kinematics
 from nem.solver import inertia
 from nem.solver.discretisation import CloudProblem
 from nem.solver.integration import IntegrationRule, node_gradients, scni_rule
@@ -97,6 +98,10 @@ class NemOnCloud:
                 load = traction_vector(nodes, edges, problem.film.traction)
         if inertia_load is not None:
             load = inertia_load if load is None else load + inertia_load
+        if problem.surface_tension > 0.0:  # γ = 0: no term at all, bit-identical to before
+            edges = problem.free_surface_edges()
+            tension = capillarity.surface_tension_load(nodes, edges, problem.surface_tension)
+            load = tension if load is None else load + tension
         return solve_stokes(
             problem.domain,
             rule,

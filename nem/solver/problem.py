@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 from nem.choices import INTEGRATIONS
 from nem.geometry.alpha_shape import alpha_shape
 from nem.interp import laplace, sibson
+from nem.physics import capillarity
 from nem.solver.integration import IntegrationRule, gauss_rule, scni_rule
 from nem.solver.pressure import natural_neighbour_mean
 from nem.solver.stokes import StokesSolution, solve_stokes, traction_vector
@@ -147,6 +148,7 @@ def solve_on_nodes(
     Np: float = 0.0,
     a_nodes: NDArray | None = None,
     closure: str = "quadratic",
+    surface_tension: tuple[NDArray, float] | None = None,
 ) -> NodeSolution:
     """Solve on ``nodes`` (n, 2).
 
@@ -155,6 +157,8 @@ def solve_on_nodes(
     traction : (node mask, t(r, z, normal) -> (t_r, t_z)) applied on the boundary edges whose two
         nodes are both masked.
     a_nodes : (n, 3, 3) orientation at the nodes (interpolated to Gauss points when needed).
+    surface_tension : (node mask, γ) the capillary load (``nem.physics.capillarity``) on the
+        boundary edges whose two nodes are both masked.
     """
     domain = alpha_shape(nodes, method.alpha)
     shape = SHAPE_FUNCTIONS[method.interpolant]
@@ -171,6 +175,11 @@ def solve_on_nodes(
         mask, fn = traction
         edges = domain.boundary_edges[mask[domain.boundary_edges].all(axis=1)]
         load = traction_vector(nodes, edges, fn)
+    if surface_tension is not None:
+        mask, gamma = surface_tension
+        edges = domain.boundary_edges[mask[domain.boundary_edges].all(axis=1)]
+        tension = capillarity.surface_tension_load(nodes, edges, gamma)
+        load = tension if load is None else load + tension
     a_points = orientation_at_points(rule, a_nodes) if Np > 0.0 else None
     dofs_all = np.concatenate(dofs) if dofs else np.zeros(0, int)
     uniq, first = np.unique(dofs_all, return_index=True)
