@@ -47,6 +47,7 @@ def _derived(scene: Scene) -> dict[str, list[str]]:
         "fluid": [
             f"omega = {fluid.omega_rpm:.6g} rpm",
             f"K = rho omega^2 / (3 eta) = {fluid.ebp_constant:.6g} 1/(m^2 s)",
+            *_capillary_numbers(scene),
         ],
         "geometry": [
             f"initial nodes = {len(nodes)}, spacing = {spacing(geometry):.4g} m",
@@ -64,14 +65,44 @@ def _derived(scene: Scene) -> dict[str, list[str]]:
 
 
 def _inertia_numbers(scene: Scene) -> list[str]:
-    """Re = ρ|U|R₀/η of an inertial drop impact (and that the model has no surface tension)."""
+    """Re = ρ|U|R₀/η of an inertial drop impact (and We = ∞ when there is no surface tension)."""
     fluid, g, u = scene.fluid, scene.geometry, abs(scene.initial.velocity_z)
     if not scene.inertia.enabled or g.shape != "sphere":
         return []
     lines = [f"Re = rho |U| R0 / eta = {fluid.density * u * g.radius / fluid.viscosity:.6g}"]
     if fluid.gravity > 0.0:
         lines.append(f"Fr = U^2 / (g R0) = {u**2 / (fluid.gravity * g.radius):.6g}")
-    lines.append("We = infinity: the model has no surface tension (and no air)")
+    if fluid.surface_tension == 0.0:
+        lines.append("We = infinity: the model has no surface tension (and no air)")
+    return lines
+
+
+def _capillary_numbers(scene: Scene) -> list[str]:
+    """We, Ca, Oh and Bo of a scene with surface tension γ > 0 (docs/capillarity.md).
+
+    A sphere: length R0, speed |U| of its initial velocity. A film or drop on the plate: length
+    its height H, speed the EBP mean radial velocity at the rim, ρω²R H²/(3η). A number whose
+    speed (or gravity) is zero is left out.
+    """
+    fluid, g = scene.fluid, scene.geometry
+    gamma, rho, eta = fluid.surface_tension, fluid.density, fluid.viscosity
+    if gamma == 0.0:
+        return []
+    lines = []
+    if g.shape == "sphere":
+        length, u, ell, speed = g.radius, abs(scene.initial.velocity_z), "R0", "|U|"
+    else:
+        length, ell, speed = g.height, "H", "U"
+        u = rho * fluid.omega**2 * g.radius * g.height**2 / (3.0 * eta)
+        if u > 0.0:
+            lines.append(f"U = rho omega^2 R H^2 / (3 eta) = {u:.6g} m/s (EBP rim speed)")
+    if u > 0.0:
+        lines.append(f"We = rho {speed}^2 {ell} / gamma = {rho * u**2 * length / gamma:.6g}")
+        lines.append(f"Ca = eta {speed} / gamma = {eta * u / gamma:.6g}")
+    lines.append(f"Oh = eta / sqrt(rho gamma {ell}) = {eta / (rho * gamma * length) ** 0.5:.6g}")
+    if fluid.gravity > 0.0:
+        bond = rho * fluid.gravity * length**2 / gamma
+        lines.append(f"Bo = rho g {ell}^2 / gamma = {bond:.6g}")
     return lines
 
 

@@ -1,0 +1,75 @@
+"""Surface tension through the scene: the registry, ``nem check`` and the NEM cloud solve."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from nem.cli import main
+from nem.errors import InputError
+from nem.registry import make_stepper
+from nem.scene import load_scene
+
+IMPACT = "scenes/drop_impact.toml"
+
+
+def test_does_nem_check_print_the_capillary_numbers(capsys):
+    """We, Ca, Oh, Bo of the impact with γ from the scene's own values (ρU²R/γ, ...)."""
+    gamma = 0.037
+    assert main(["check", IMPACT, "--set", f"fluid.surface_tension={gamma}"]) == 0
+    out = capsys.readouterr().out
+    scene = load_scene(IMPACT)
+    f, r, u = scene.fluid, scene.geometry.radius, abs(scene.initial.velocity_z)
+    for name, value in (
+        ("We", f.density * u**2 * r / gamma),
+        ("Ca", f.viscosity * u / gamma),
+        ("Oh", f.viscosity / np.sqrt(f.density * gamma * r)),
+        ("Bo", f.density * f.gravity * r**2 / gamma),
+    ):
+        line = next(x for x in out.splitlines() if x.startswith(f"# {name} = "))
+        assert float(line.rsplit("=", 1)[1]) == pytest.approx(value, rel=1e-5), line
+    assert "We = infinity" not in out
+
+
+def test_does_a_spin_scene_print_oh_and_the_ebp_capillary_number(capsys):
+    gamma = 0.04
+    assert main(["check", "scenes/paper_drop.toml", "--set", f"fluid.surface_tension={gamma}"]) == 0
+    out = capsys.readouterr().out
+    scene = load_scene("scenes/paper_drop.toml")
+    f, g = scene.fluid, scene.geometry
+    u = f.density * f.omega**2 * g.radius * g.height**2 / (3 * f.viscosity)
+    line = next(x for x in out.splitlines() if x.startswith("# Ca = "))
+    assert float(line.rsplit("=", 1)[1]) == pytest.approx(f.viscosity * u / gamma, rel=1e-5)
+    assert "# Oh = " in out
+
+
+def test_does_the_nem_cloud_solve_carry_the_laplace_pressure():
+    """The stepper's first solve of a drop at rest off the plate (inertia on, no gravity): the
+    interior pressure is 2γ/R to the static drop's accuracy (tests/test_static_drop.py), and
+    with γ = 0 the drop stays at rest with zero pressure."""
+    radius, gamma = 1e-3, 0.05
+    over = {
+        "fluid.surface_tension": gamma,
+        "fluid.gravity": 0.0,
+        "fluid.viscosity": 1.0,
+        "geometry.gap": radius,
+        "initial.velocity_z": 0.0,
+    }
+    stepper = make_stepper(load_scene(IMPACT).with_overrides(over), "nem")
+    stepper.solve()
+    stepper.advance(1e-4)
+    x, p = stepper.nodes, stepper.solution.pressure_nodes
+    inner = np.linalg.norm(x - [0.0, 2 * radius], axis=1) < 0.5 * radius
+    assert p[inner].mean() == pytest.approx(2 * gamma / radius, rel=5e-3)
+    still = make_stepper(
+        load_scene(IMPACT).with_overrides({**over, "fluid.surface_tension": 0.0}), "nem"
+    )
+    still.solve()
+    still.advance(1e-4)
+    assert not np.abs(still.solution.velocity).max() > 1e-12
+
+
+def test_do_the_fem_solvers_still_refuse_surface_tension():
+    scene = load_scene(IMPACT).with_overrides({"fluid.surface_tension": 0.05})
+    with pytest.raises(InputError, match="fluid.surface_tension = 0.05 .* --solver nem"):
+        make_stepper(scene, "fem-p2p1")
