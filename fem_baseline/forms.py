@@ -133,6 +133,25 @@ def traction(t: Callable[[NDArray, NDArray, NDArray], tuple[NDArray, NDArray]]) 
     return traction
 
 
+def surface_tension(gamma: float) -> LinearForm:
+    """−γ ∫ (t·∂_s w r + w_r) dΓ on a facet basis: −γ/(2π) times the first variation of the
+    area of revolution, δA = ∫ div_Γ w dA with div_Γ w = t·(∇w) t + w_r/r on straight facets
+    (t the unit tangent). For w linear along the facets it is the nodal force of
+    ``nem.physics.capillarity`` (tests/test_capillarity_fem.py).
+    """
+
+    @LinearForm
+    def surface_tension(v, w):
+        t_r, t_z = -w.n[1], w.n[0]
+        g = v.grad
+        along = (
+            t_r * t_r * g[0, 0] + t_r * t_z * g[0, 1] + t_z * t_r * g[1, 0] + t_z * t_z * g[1, 1]
+        )
+        return -gamma * (along * w.x[0] + v[0])
+
+    return surface_tension
+
+
 def pressure_jump(delta: float, eta: float) -> BilinearForm:
     """(δ/η) Σ_F h_F ∫_F [p][q] r dΓ over interior facets (Burman & Hansbo 2006, P1–P0 case).
 

@@ -25,6 +25,8 @@ from skfem import (
     Basis,
     CellBasis,
     ElementTriP1,
+    ElementTriP2,
+    ElementVector,
     FacetBasis,
     InteriorFacetBasis,
     MeshTri,
@@ -35,7 +37,7 @@ from fem_baseline import forms
 from fem_baseline.pairs import Pair, get_pair
 from nem.geometry.delaunay import area_average_to_nodes
 from nem.linalg import LinearSolver, SaddlePoint, SingularSystem, krylov_tolerance
-from nem.physics import constitutive
+from nem.physics import capillarity, constitutive
 
 __all__ = ["StokesSolution", "solve_stokes", "pressure_nullity"]
 
@@ -211,6 +213,28 @@ def _dirichlet(
     return D, x
 
 
+def capillary_load(vb: CellBasis, name: str, gamma: float) -> NDArray:
+    """The capillary load (vb.N,) of the boundary ``name``'s straight facets.
+
+    A velocity linear along each facet (P1, and MINI whose bubble vanishes there) carries the
+    nodal force −γ ∂A_h/∂x / (2π) of ``nem.physics.capillarity`` on its vertex dofs. A quadratic
+    one (P2) takes the same surface-divergence form with its own test functions
+    (``forms.surface_tension``; it equals the nodal force on linear traces): the midpoint dofs
+    balance the P2 pressure load, which the vertex force alone does not (docs/capillarity.md).
+    """
+    mesh = vb.mesh
+    facets = mesh.boundaries[name]
+    if isinstance(vb.elem, ElementVector) and isinstance(vb.elem.elem, ElementTriP2):
+        fb = FacetBasis(mesh, vb.elem, facets=facets, intorder=4)
+        return asm(forms.surface_tension(gamma), fb)
+    segments = mesh.facets[:, facets].T
+    force = capillarity.surface_tension_force(mesh.p.T, segments, gamma) / (2.0 * np.pi)
+    load = np.zeros(vb.N)
+    load[vb.nodal_dofs[0]] = force[:, 0]
+    load[vb.nodal_dofs[1]] = force[:, 1]
+    return load
+
+
 def solve_stokes(
     mesh: MeshTri,
     pair: str | Pair,
@@ -226,6 +250,7 @@ def solve_stokes(
     inertia: Callable[[CellBasis], tuple[sp.spmatrix, NDArray]] | None = None,
     noslip_vertices: NDArray | None = None,
     linear: str | LinearSolver = "auto",
+    surface_tension: tuple[str, float] | None = None,
 ) -> StokesSolution:
     """Solve the axisymmetric Stokes problem of DESIGN §1 on ``mesh`` with the pair ``pair``.
 
@@ -261,6 +286,9 @@ def solve_stokes(
     linear : str or nem.linalg.LinearSolver
         ``nem.linalg.LINEAR_METHODS`` name, or a solver kept across time steps (warm start, AMG
         reuse). Plain P1–P0 always takes the direct path, which detects its singular systems.
+    surface_tension : (boundary name, γ), optional
+        The capillary load of the boundary's straight facets (``capillary_load``,
+        ``nem.physics.capillarity``); γ = 0 adds nothing.
 
     Returns
     -------
@@ -297,6 +325,8 @@ def solve_stokes(
     for name, t in (traction or {}).items():
         fb = FacetBasis(mesh, pair.velocity_element, facets=mesh.boundaries[name], intorder=6)
         f += asm(forms.traction(t), fb)
+    if surface_tension is not None and surface_tension[1] > 0.0:
+        f += capillary_load(vb, *surface_tension)
     C = sp.csr_matrix((pb.N, pb.N))
     if pair.stabilised:
         fbs = [InteriorFacetBasis(mesh, pair.pressure, side=i) for i in (0, 1)]

@@ -26,7 +26,7 @@ SOLVERS: dict[str, str] = {
 #: Solvers that carry fluid.surface_tension > 0 and [evaporation].
 THIN_FILM = ("lubrication",)
 #: Solvers that carry fluid.surface_tension > 0 (docs/capillarity.md).
-SURFACE_TENSION = ("nem", *THIN_FILM)
+SURFACE_TENSION = ("nem", "fem-p1p0", "fem-p1p0-stab", "fem-p2p1", "fem-mini", *THIN_FILM)
 
 
 def check_supported(scene: Scene, name: str) -> None:

@@ -43,7 +43,8 @@ def test_does_a_spin_scene_print_oh_and_the_ebp_capillary_number(capsys):
     assert "# Oh = " in out
 
 
-def test_does_the_nem_cloud_solve_carry_the_laplace_pressure():
+@pytest.mark.parametrize("solver", ["nem", "fem-p2p1", "fem-mini"])
+def test_does_the_stepper_carry_the_laplace_pressure(solver):
     """The stepper's first solve of a drop at rest off the plate (inertia on, no gravity): the
     interior pressure is 2γ/R to the static drop's accuracy (tests/test_static_drop.py), and
     with γ = 0 the drop stays at rest with zero pressure."""
@@ -55,21 +56,24 @@ def test_does_the_nem_cloud_solve_carry_the_laplace_pressure():
         "geometry.gap": radius,
         "initial.velocity_z": 0.0,
     }
-    stepper = make_stepper(load_scene(IMPACT).with_overrides(over), "nem")
-    stepper.solve()
-    stepper.advance(1e-4)
-    x, p = stepper.nodes, stepper.solution.pressure_nodes
-    inner = np.linalg.norm(x - [0.0, 2 * radius], axis=1) < 0.5 * radius
-    assert p[inner].mean() == pytest.approx(2 * gamma / radius, rel=5e-3)
-    still = make_stepper(
-        load_scene(IMPACT).with_overrides({**over, "fluid.surface_tension": 0.0}), "nem"
-    )
-    still.solve()
-    still.advance(1e-4)
-    assert not np.abs(still.solution.velocity).max() > 1e-12
+    for tension in (gamma, 0.0):
+        stepper = make_stepper(
+            load_scene(IMPACT).with_overrides({**over, "fluid.surface_tension": tension}), solver
+        )
+        stepper.solve()
+        stepper.advance(1e-4)
+        snap = stepper.snapshot()
+        x, p = snap.points[:, :2], snap.point_data["pressure"]
+        speed = np.abs(snap.point_data["velocity"]).max()
+        if tension == 0.0:
+            assert not speed > 0.0 and not np.abs(p).max() > 0.0
+            continue
+        inner = np.linalg.norm(x - [0.0, 2 * radius], axis=1) < 0.5 * radius
+        assert p[inner].mean() == pytest.approx(2 * gamma / radius, rel=5e-3)
+        assert speed < 0.05 * gamma / over["fluid.viscosity"]
 
 
-def test_do_the_fem_solvers_still_refuse_surface_tension():
+def test_do_the_pfem_solvers_still_refuse_surface_tension():
     scene = load_scene(IMPACT).with_overrides({"fluid.surface_tension": 0.05})
     with pytest.raises(InputError, match="fluid.surface_tension = 0.05 .* --solver nem"):
-        make_stepper(scene, "fem-p2p1")
+        make_stepper(scene, "pfem-p2p1")

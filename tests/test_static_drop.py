@@ -23,7 +23,7 @@ def zero(r, z):
 
 
 def static_drop(radius: float, gamma: float, eta: float, nodes: int) -> dict:
-    """Relative interior-pressure error, max|v| η/γ and the spacing of one static-drop solve."""
+    """Interior pressure / (2γ/R), its error, max|v| η/γ and the spacing of one solve."""
     g = Geometry(shape="sphere", radius=radius, nodes=nodes, gap=radius)
     x = initial_nodes(g)
     d = np.linalg.norm(x - [0.0, g.centre], axis=1)
@@ -38,8 +38,10 @@ def static_drop(radius: float, gamma: float, eta: float, nodes: int) -> dict:
     assert sol.info["status"] == "ok"
     inner = d < 0.5 * radius
     laplace = 2.0 * gamma / radius
+    ratio = sol.pressure_nodes[inner].mean() / laplace
     return {
-        "pressure_error": abs(sol.pressure_nodes[inner].mean() / laplace - 1.0),
+        "pressure_error": abs(ratio - 1.0),
+        "pressure": ratio,
         "velocity": float(np.abs(sol.velocity).max() * eta / gamma),
         "spacing": float(np.sort(np.linalg.norm(np.diff(x[surface], axis=0), axis=1))[0]),
         "nodes": len(x),
