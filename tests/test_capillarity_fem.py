@@ -2,9 +2,9 @@
 
 The P2 facet form (``fem_baseline.forms.surface_tension``) must be the nodal force of
 ``nem.physics.capillarity`` on linear traces (MINI) and do the exact virtual work −γ 2A_h/(2π) of
-a uniform dilation (linear, so exact in P2 too). The static drop (tests/test_static_drop.py) on
-the Delaunay mesh of the same ring layout (``fem_baseline.mesh.mesh_sphere``), v = 0 at the
-centre vertex: 2γ/R within 0.5 % on about 1000 nodes, and NEM and FEM agree to their errors.
+a uniform dilation (linear, so exact in P2 too). The static drop of
+``verification.study_capillarity`` on the Delaunay mesh of the ring layout: 2γ/R within 0.5 % on
+about 1000 nodes, and NEM and FEM agree to their errors.
 """
 
 from __future__ import annotations
@@ -12,14 +12,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from skfem import Basis, FacetBasis, asm
-from test_static_drop import static_drop
 
 from fem_baseline import forms
 from fem_baseline.mesh import mesh_sphere
 from fem_baseline.pairs import get_pair
-from fem_baseline.stokes import capillary_load, solve_stokes
+from fem_baseline.stokes import capillary_load
 from nem.physics.capillarity import surface_area
 from nem.scene import Geometry
+from verification.study_capillarity import fem_drop, order, static_drop
 
 
 def sphere_mesh(radius: float, nodes: int):
@@ -43,27 +43,6 @@ def test_is_the_load_the_area_gradient(pair):
         assert np.allclose(form, load, rtol=0.0, atol=1e-12 * np.abs(load).max())
 
 
-def fem_drop(pair: str, radius: float, gamma: float, eta: float, nodes: int) -> dict:
-    """Interior pressure / (2γ/R), its error and max|v| η/γ of one FEM static-drop solve."""
-    mesh, centre = sphere_mesh(radius, nodes)
-    d = np.linalg.norm(mesh.p.T - centre, axis=1)
-    sol = solve_stokes(
-        mesh,
-        pair,
-        eta=eta,
-        dirichlet={},
-        surface_tension=("free", gamma),
-        noslip_vertices=np.flatnonzero(d == 0.0),
-    )
-    assert sol.status == "ok"
-    p = sol.pressure_at_vertices()[d < 0.5 * radius]
-    return {
-        "pressure_error": abs(p.mean() / (2.0 * gamma / radius) - 1.0),
-        "pressure": p.mean() / (2.0 * gamma / radius),
-        "velocity": float(np.abs(sol.u).max() * eta / gamma),
-    }
-
-
 @pytest.mark.parametrize("pair", ["fem-p2p1", "fem-mini"])
 @pytest.mark.parametrize(("radius", "gamma", "eta"), [(2e-3, 0.021, 0.3), (4.1e-5, 0.73, 8.0)])
 def test_is_the_fem_interior_pressure_laplaces(pair, radius, gamma, eta):
@@ -71,14 +50,11 @@ def test_is_the_fem_interior_pressure_laplaces(pair, radius, gamma, eta):
 
 
 def test_does_the_fem_static_drop_converge():
-    """P2–P1: pressure error order at least 2 in the node spacing (n^(-1/2)), spurious velocity
-    decreasing at order at least 0.7."""
-    n = np.array([250, 1000, 4000])
-    runs = [fem_drop("fem-p2p1", 1.3e-3, 0.05, 0.2, k) for k in n]
+    """P2–P1: pressure error order at least 2 in the ring spacing, spurious velocity decreasing
+    at order at least 0.7."""
+    runs = [fem_drop("fem-p2p1", 1.3e-3, 0.05, 0.2, n) for n in (250, 1000, 4000)]
     for key, least in (("pressure_error", 2.0), ("velocity", 0.7)):
-        e = np.array([r[key] for r in runs])
-        order = -2.0 * np.polyfit(np.log(n), np.log(e), 1)[0]
-        assert order > least, (key, order, e)
+        assert order(runs, key) > least, (key, runs)
 
 
 @pytest.mark.parametrize("pair", ["fem-p2p1", "fem-mini"])

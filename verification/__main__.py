@@ -40,6 +40,7 @@ STUDIES = (
     "rheology",
     "paper_figures",
     "impact",
+    "capillarity",
     "closures",
     "regime_map",
     "dry_thickness",

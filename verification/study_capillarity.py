@@ -1,0 +1,174 @@
+"""Capillarity study (issue 32): the static drop, exact solution v = 0, p = 2γ/R inside.
+
+One Stokes solve on a free sphere's half-disc section (the ring layout of ``nem.layout``; the
+Delaunay mesh of the same nodes for FEM, ``fem_baseline.mesh.mesh_sphere``), v_r = 0 on the
+axis and v_z = 0 at the centre node (the rigid translation along the axis is otherwise free),
+the capillary load of ``nem.physics.capillarity`` on the outer ring. Measured: the mean pressure
+of the nodes within R/2 of the centre against 2γ/R, the spurious velocity max|v| η/γ, and their
+fitted orders in the ring spacing, for NEM, P2–P1 and MINI. Full mode also steps a drop at rest
+(inertia on) for a few capillary-viscous times τ = ηR/γ and records the spurious current left
+at the end. Tests: ``tests/test_static_drop.py``, ``tests/test_capillarity_fem.py``.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from nem.layout import initial_nodes
+from nem.scene import Geometry
+
+#: Drop radius [m], surface tension [N/m], viscosity [Pa s] of the study's drops.
+RADIUS, GAMMA, ETA = 1.3e-3, 0.05, 0.2
+METHODS = ("nem", "fem-p2p1", "fem-mini")
+
+
+def _zero(r, z):
+    return 0.0 * r, 0.0 * r
+
+
+def _drop_nodes(radius: float, nodes: int) -> tuple[Geometry, np.ndarray, np.ndarray]:
+    g = Geometry(shape="sphere", radius=radius, nodes=nodes, gap=radius)
+    x = initial_nodes(g)
+    return g, x, np.linalg.norm(x - [0.0, g.centre], axis=1)
+
+
+def _measures(x, d, pressure, velocity, radius, gamma, eta) -> dict:
+    ratio = float(pressure[d < 0.5 * radius].mean() / (2.0 * gamma / radius))
+    surface = np.isclose(d, radius, rtol=1e-9, atol=0.0)
+    return {
+        "pressure": ratio,
+        "pressure_error": abs(ratio - 1.0),
+        "velocity": float(np.abs(velocity).max() * eta / gamma),
+        "spacing": float(np.min(np.linalg.norm(np.diff(x[surface], axis=0), axis=1))),
+        "nodes": len(x),
+    }
+
+
+def static_drop(radius: float, gamma: float, eta: float, nodes: int) -> dict:
+    """NEM (scene defaults): interior pressure / (2γ/R), its error, max|v| η/γ, spacing."""
+    from nem.solver.problem import NemMethod, solve_on_nodes
+
+    _, x, d = _drop_nodes(radius, nodes)
+    surface = np.isclose(d, radius, rtol=1e-9, atol=0.0)
+    sol = solve_on_nodes(
+        x,
+        NemMethod(),
+        eta=eta,
+        dirichlet=[(x[:, 0] == 0.0, 0, _zero), (d == 0.0, 1, _zero)],
+        surface_tension=(surface, gamma),
+    ).solution
+    if sol.info["status"] != "ok":
+        raise RuntimeError(f"static drop solve: {sol.info['status']}")
+    return _measures(x, d, sol.pressure_nodes, sol.velocity, radius, gamma, eta)
+
+
+def fem_drop(pair: str, radius: float, gamma: float, eta: float, nodes: int) -> dict:
+    """``static_drop`` with the FEM pair ``pair`` (max|v| over every velocity dof)."""
+    from fem_baseline.mesh import mesh_sphere
+    from fem_baseline.stokes import solve_stokes
+
+    g, x, d = _drop_nodes(radius, nodes)
+    mesh = mesh_sphere(g)
+    if not np.array_equal(mesh.p.T, x):
+        raise RuntimeError("mesh_sphere no longer takes the ring layout's nodes in order")
+    sol = solve_stokes(
+        mesh,
+        pair,
+        eta=eta,
+        dirichlet={},
+        surface_tension=("free", gamma),
+        noslip_vertices=np.flatnonzero(d == 0.0),
+    )
+    if sol.status != "ok":
+        raise RuntimeError(f"static drop {pair} solve: {sol.status}")
+    return _measures(x, d, sol.pressure_at_vertices(), sol.u, radius, gamma, eta)
+
+
+def drop(method: str, nodes: int, radius: float = RADIUS, gamma: float = GAMMA, eta: float = ETA):
+    """The static drop of ``method`` (one of ``METHODS``)."""
+    if method == "nem":
+        return static_drop(radius, gamma, eta, nodes)
+    return fem_drop(method, radius, gamma, eta, nodes)
+
+
+def order(runs: list[dict], key: str) -> float:
+    """Fitted order of ``key`` in the spacing: e ~ h^order."""
+    h = np.array([r["spacing"] for r in runs])
+    e = np.array([r[key] for r in runs])
+    return float(np.polyfit(np.log(h), np.log(e), 1)[0])
+
+
+def relaxing_drop(solver: str, nodes: int, viscous_times: float, dt: float) -> dict:
+    """A drop at rest (inertia on, no gravity, off the plate) stepped for ``viscous_times`` τ:
+    max|v| η/γ at the end and the interior pressure / (2γ/R) then."""
+    from nem.api import run
+
+    radius, gamma, eta = 1e-3, GAMMA, 1.0
+    steps = int(round(viscous_times * eta * radius / gamma / dt))
+    over = {
+        "fluid.viscosity": eta,
+        "fluid.gravity": 0.0,
+        "fluid.surface_tension": gamma,
+        "geometry.gap": radius,
+        "geometry.nodes": nodes,
+        "initial.velocity_z": 0.0,
+        "time.dt": dt,
+        "time.steps": steps,
+        "output.vtk": False,
+    }
+    result = run("scenes/drop_impact.toml", solver, None, overrides=over)
+    if result.status != "ok":
+        raise RuntimeError(f"relaxing drop {solver}: {result.reason}")
+    last = result.last
+    d = np.linalg.norm(last.points[:, :2] - [0.0, 2.0 * radius], axis=1)
+    p = last.point_data["pressure"][d < 0.5 * radius].mean() / (2.0 * gamma / radius)
+    speed = result.records["max_speed"]
+    return {
+        "velocity": float(speed[-1] * eta / gamma),
+        "velocity_first": float(speed[1] * eta / gamma),
+        "pressure": float(p),
+        "nodes": int(result.records["n_nodes"][-1]),
+    }
+
+
+def run(report) -> None:
+    sizes = (250, 1000) if report.quick else (250, 1000, 4000)
+    report.section("Capillarity: static drop (issue 32)")
+    report.text(
+        f"A free sphere R = {RADIUS:g} m, γ = {GAMMA:g} N/m, η = {ETA:g} Pa s, one Stokes solve "
+        "(module doc). Interior pressure: the mean over the nodes within R/2 of the centre, "
+        "against 2γ/R; spurious velocity max|v| η/γ (exact: 0); orders fitted in the ring "
+        "spacing."
+    )
+    rows = []
+    for method in METHODS:
+        tic = time.perf_counter()
+        runs = [drop(method, n) for n in sizes]
+        wall = time.perf_counter() - tic
+        for r in runs:
+            rows.append([method, r["nodes"], r["pressure_error"], r["velocity"]])
+        near = min(runs, key=lambda r: abs(r["nodes"] - 1000))
+        key = f"capillarity.static.{method}"
+        report.figure(f"{key}.pressure_error_1000", near["pressure_error"])
+        report.figure(f"{key}.velocity_1000", near["velocity"])
+        report.figure(f"{key}.pressure_order", order(runs, "pressure_error"))
+        report.figure(f"{key}.velocity_order", order(runs, "velocity"))
+        report.figure(f"{key}.wall_s", wall)
+    report.table(["method", "nodes", "pressure error p/(2γ/R) − 1 (abs)", "max speed η/γ"], rows)
+    if report.quick:
+        return
+    report.text(
+        "Relaxing drop: the same drop at rest stepped with inertia (drop_impact scene, no gravity, "
+        "off the plate, R = 1 mm, η = 1 Pa s) for 5 τ, τ = ηR/γ, Δt = τ/100: the spurious "
+        "current left at the end."
+    )
+    rows = []
+    for solver in ("nem", "fem-p2p1"):
+        for n in (250, 1000):
+            r = relaxing_drop(solver, n, 5.0, 2e-4)
+            rows.append([solver, r["nodes"], r["velocity_first"], r["velocity"], r["pressure"]])
+            report.figure(f"capillarity.relaxing.{solver}.n{n}.velocity", r["velocity"])
+            report.figure(f"capillarity.relaxing.{solver}.n{n}.pressure", r["pressure"])
+    report.table(["solver", "nodes", "max speed η/γ, step 1", "at 5 τ", "p/(2γ/R) at 5 τ"], rows)
