@@ -25,8 +25,10 @@ SOLVERS: dict[str, str] = {
 }
 #: Solvers that carry fluid.surface_tension > 0 and [evaporation].
 THIN_FILM = ("lubrication",)
-#: Solvers that carry fluid.surface_tension > 0 (docs/capillarity.md).
-SURFACE_TENSION = ("nem", "fem-p1p0", "fem-p1p0-stab", "fem-p2p1", "fem-mini", *THIN_FILM)
+#: Solvers that carry fluid.surface_tension > 0 (docs/capillarity.md). Not fem-p2p1: its ALE
+#: moves the vertices only, which does not carry the P2 boundary flux the capillary load drives
+#: (a drop at rest loses volume steadily), nor PFEM, whose cloud solve does not read the load.
+SURFACE_TENSION = ("nem", "fem-p1p0", "fem-p1p0-stab", "fem-mini", *THIN_FILM)
 
 
 def check_supported(scene: Scene, name: str) -> None:

@@ -43,7 +43,7 @@ def test_does_a_spin_scene_print_oh_and_the_ebp_capillary_number(capsys):
     assert "# Oh = " in out
 
 
-@pytest.mark.parametrize("solver", ["nem", "fem-p2p1", "fem-mini"])
+@pytest.mark.parametrize("solver", ["nem", "fem-mini"])
 def test_does_the_stepper_carry_the_laplace_pressure(solver):
     """The stepper's first solve of a drop at rest off the plate (inertia on, no gravity): the
     interior pressure is 2γ/R to the static drop's accuracy (tests/test_static_drop.py), and
@@ -73,7 +73,8 @@ def test_does_the_stepper_carry_the_laplace_pressure(solver):
         assert speed < 0.05 * gamma / over["fluid.viscosity"]
 
 
-def test_do_the_pfem_solvers_still_refuse_surface_tension():
+@pytest.mark.parametrize("solver", ["pfem-p2p1", "fem-p2p1"])
+def test_do_pfem_and_the_p2_ale_still_refuse_surface_tension(solver):
     scene = load_scene(IMPACT).with_overrides({"fluid.surface_tension": 0.05})
     with pytest.raises(InputError, match="fluid.surface_tension = 0.05 .* --solver nem"):
-        make_stepper(scene, "pfem-p2p1")
+        make_stepper(scene, solver)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from verification.study_capillarity import order, static_drop
+from verification.study_capillarity import order, relaxing_drop, static_drop
 
 
 @pytest.mark.parametrize(
@@ -30,3 +30,15 @@ def test_do_pressure_and_spurious_velocity_converge_with_the_nodes():
     for key, least in (("pressure_error", 1.5), ("velocity", 0.7)):
         assert order(runs, key) > least, (key, runs)
         assert np.all(np.diff([r[key] for r in runs]) < 0.0), (key, runs)
+
+
+@pytest.mark.slow
+def test_does_the_spurious_current_of_a_relaxing_drop_shrink():
+    """A drop at rest stepped with inertia for 2.5 τ (τ = ηR/γ): the spurious current falls
+    below half its first-step value and keeps 2γ/R within 0.5 %, and with four times the nodes
+    (half the spacing) it is at least halved. It settles; it does not decay to round-off."""
+    runs = [relaxing_drop("nem", n, 2.5, 2e-4) for n in (250, 1000)]
+    for r in runs:
+        assert r["velocity"] < 0.5 * r["velocity_first"], r
+        assert r["pressure"] == pytest.approx(1.0, abs=5e-3), r
+    assert runs[1]["velocity"] < 0.5 * runs[0]["velocity"], runs

@@ -162,11 +162,12 @@ def run(report) -> None:
     report.text(
         "Relaxing drop: the same drop at rest stepped with inertia (drop_impact scene, no gravity, "
         "off the plate, R = 1 mm, η = 1 Pa s) for 5 τ, τ = ηR/γ, Δt = τ/100: the spurious "
-        "current left at the end."
+        "current left at the end. Not fem-p2p1: its ALE moves the vertices only and a drop at "
+        "rest loses volume steadily (nem.registry refuses it)."
     )
     rows = []
-    for solver in ("nem", "fem-p2p1"):
-        for n in (250, 1000):
+    for solver, sizes in (("nem", (250, 1000)), ("fem-mini", (250,))):
+        for n in sizes:
             r = relaxing_drop(solver, n, 5.0, 2e-4)
             rows.append([solver, r["nodes"], r["velocity_first"], r["velocity"], r["pressure"]])
             report.figure(f"capillarity.relaxing.{solver}.n{n}.velocity", r["velocity"])
