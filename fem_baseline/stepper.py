@@ -21,6 +21,7 @@ a sphere off the plate is meshed from the NEM's ring layout (``mesh_sphere``).
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import replace
 
@@ -47,6 +48,7 @@ from nem.solver.inertia import VelocityHistory
 from nem.solver.timestep import (
     RETRY_FACTOR,
     TimeStep,
+    capillary_bound,
     proposed_step,
 )
 
@@ -156,7 +158,17 @@ class FemStepper:
             edge_spacing(self.mesh.p.T, self.mesh.t.T),
             a=self.a if self.evolve_a else None,
             suspension=self.scene.suspension,
+            capillary=self._capillary_bound(),
         )
+
+    def _capillary_bound(self) -> float:
+        """``nem.solver.timestep.capillary_bound`` of the free facets (inf without γ)."""
+        f = self.scene.fluid
+        if f.surface_tension <= 0.0:
+            return math.inf
+        ends = self.mesh.p[:, self.mesh.facets[:, self.mesh.boundaries["free"]]]
+        lengths = np.linalg.norm(ends[:, 1] - ends[:, 0], axis=0)
+        return capillary_bound(lengths, eta=f.viscosity, gamma=f.surface_tension)
 
     def advance(self, dt: float) -> None:
         """One ALE step of length ``dt`` [s] (orientation, mesh motion, rebuild, re-solve).

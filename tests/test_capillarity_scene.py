@@ -78,3 +78,46 @@ def test_do_pfem_and_the_p2_ale_still_refuse_surface_tension(solver):
     scene = load_scene(IMPACT).with_overrides({"fluid.surface_tension": 0.05})
     with pytest.raises(InputError, match="fluid.surface_tension = 0.05 .* --solver nem"):
         make_stepper(scene, solver)
+
+
+def test_is_the_capillary_bound_half_the_explicit_limit():
+    from nem.solver.timestep import CAPILLARY_PER_STEP, capillary_bound
+
+    lengths = np.array([3e-5, 1e-5, 2e-5])
+    assert capillary_bound(lengths, eta=2.0, gamma=0.04) == pytest.approx(
+        CAPILLARY_PER_STEP * 2.0 * 1e-5 / 0.04
+    )
+    assert capillary_bound(lengths, eta=2.0, gamma=0.0) == np.inf
+
+
+def test_does_the_adaptive_fem_step_take_the_capillary_bound():
+    """A drop at rest moves slowly: the capillary bound is the smallest, and every step keeps
+    it (Δt γ / (η ℓ_min) <= CAPILLARY_PER_STEP)."""
+    from fem_baseline.mesh import mesh_sphere
+    from nem.api import run
+    from nem.solver.timestep import CAPILLARY_PER_STEP
+
+    radius, gamma, eta = 1e-3, 0.05, 1.0
+    over = {
+        "fluid.surface_tension": gamma,
+        "fluid.gravity": 0.0,
+        "fluid.viscosity": eta,
+        "geometry.gap": radius,
+        "geometry.nodes": 250,
+        "initial.velocity_z": 0.0,
+        "time.steps": None,
+        "time.end": 4e-3,
+        "time.dt": 1e-2,
+        "time.adaptive": True,
+        "output.vtk": False,
+    }
+    scene = load_scene(IMPACT).with_overrides(over)
+    result = run(scene, "fem-mini")
+    assert result.status == "ok", result.reason
+    criteria = list(result.records["dt_criterion"])
+    assert criteria[0] == "start" and set(criteria[1:-1]) == {"capillary"}, criteria
+    mesh = mesh_sphere(scene.geometry)  # the first step's mesh
+    ends = mesh.p[:, mesh.facets[:, mesh.boundaries["free"]]]
+    shortest = np.linalg.norm(ends[:, 1] - ends[:, 0], axis=0).min()
+    first = result.records["dt"][1]
+    assert first == pytest.approx(CAPILLARY_PER_STEP * eta * shortest / gamma, rel=1e-12)

@@ -11,6 +11,9 @@ Each criterion bounds one thing a step does to the cloud (DESIGN §3, adaptive t
 - ``orientation``: max_i ‖da/dt‖_F Δt <= orientation_per_step, da/dt the Folgar–Tucker rate
   (seed eq. 6, ``nem.physics.orientation.rate``): the orientation tensor changes by at most that
   much per step (its entries are in [0, 1]).
+- ``capillary`` (surface tension γ > 0, when the stepper passes it): Δt <= CAPILLARY_PER_STEP
+  η ℓ_min / γ, ℓ_min the shortest free-surface segment: the explicit limit of a surface moved
+  with the velocity of the last solve, without inertia (``docs/capillarity.md``).
 
 Pure numpy on nodal (or vertex) arrays, so the NEM and the FEM steppers share it
 (:func:`proposed_step`). The defaults
@@ -36,6 +39,9 @@ SPACINGS_PER_STEP = 1.0
 #: the eigenvalue range of a near its smallest-Δt value up to the largest step of the stability
 #: study's Δt sweep (``stability.dt_sweep.*.min_eig_a`` / ``max_eig_a``; decision 0006).
 ORIENTATION_PER_STEP = 0.4
+#: Δt γ / (η ℓ_min) of the capillary criterion: half the explicit limit, which a drop at rest
+#: stepped by NEM crossed between 1.0 and 1.26 at 250 and at 1000 nodes (docs/capillarity.md).
+CAPILLARY_PER_STEP = 0.5
 #: A move longer than this many local spacings tangles the cloud: the step is refused (a fixed
 #: run stops, an adaptive one retries smaller). Also the upper bound of ``spacings_per_step``.
 MAX_STEP_SPACINGS = 5.0
@@ -101,8 +107,26 @@ def orientation_bound(rate: ArrayLike, limit: float) -> float:
     return _bound(limit, np.linalg.norm(np.asarray(rate, dtype=float), axis=(1, 2)))
 
 
+def capillary_bound(
+    lengths: ArrayLike, *, eta: float, gamma: float, limit: float = CAPILLARY_PER_STEP
+) -> float:
+    """Largest Δt with Δt γ / (η ℓ_min) <= limit, ``lengths`` the free-surface segment lengths;
+    +inf without surface tension or segments."""
+    lengths = np.asarray(lengths, dtype=float)
+    if gamma <= 0.0 or lengths.size == 0:
+        return math.inf
+    return limit * eta * float(lengths.min()) / gamma
+
+
 def proposed_step(
-    time, L: ArrayLike, velocity: ArrayLike, spacing: ArrayLike, *, a=None, suspension=None
+    time,
+    L: ArrayLike,
+    velocity: ArrayLike,
+    spacing: ArrayLike,
+    *,
+    a=None,
+    suspension=None,
+    capillary: float = math.inf,
 ) -> TimeStep:
     """The largest Δt the criteria allow: shear, displacement, and orientation when a evolves.
 
@@ -116,10 +140,13 @@ def proposed_step(
         As :func:`displacement_bound`.
     a : array_like, shape (n, 3, 3), optional
         Orientation tensor, when it evolves (then ``suspension`` gives k, D_r and the closure).
+    capillary : float
+        The ``capillary_bound`` of the free surface [s] (inf: none).
     """
     bounds = {
         "shear": shear_bound(L, time.shear_per_step),
         "displacement": displacement_bound(velocity, spacing, time.spacings_per_step),
+        "capillary": capillary,
     }
     if a is not None:
         s = suspension
