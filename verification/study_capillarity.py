@@ -18,6 +18,7 @@ import numpy as np
 
 from nem.layout import initial_nodes
 from nem.scene import Geometry
+from verification.report import REPO
 
 #: Drop radius [m], surface tension [N/m], viscosity [Pa s] of the study's drops.
 RADIUS, GAMMA, ETA = 1.3e-3, 0.05, 0.2
@@ -118,7 +119,7 @@ def relaxing_drop(solver: str, nodes: int, viscous_times: float, dt: float) -> d
         "time.steps": steps,
         "output.vtk": False,
     }
-    result = run("scenes/drop_impact.toml", solver, None, overrides=over)
+    result = run(REPO / "scenes" / "drop_impact.toml", solver, None, overrides=over)
     if result.status != "ok":
         raise RuntimeError(f"relaxing drop {solver}: {result.reason}")
     last = result.last

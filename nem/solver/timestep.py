@@ -39,8 +39,8 @@ SPACINGS_PER_STEP = 1.0
 #: the eigenvalue range of a near its smallest-Δt value up to the largest step of the stability
 #: study's Δt sweep (``stability.dt_sweep.*.min_eig_a`` / ``max_eig_a``; decision 0006).
 ORIENTATION_PER_STEP = 0.4
-#: Δt γ / (η ℓ_min) of the capillary criterion: half the explicit limit, which a drop at rest
-#: stepped by NEM crossed between 1.0 and 1.26 at 250 and at 1000 nodes (docs/capillarity.md).
+#: Δt γ / (η ℓ_min) of the capillary criterion: about half the explicit limit measured on a drop
+#: at rest (docs/capillarity.md, "Time step").
 CAPILLARY_PER_STEP = 0.5
 #: A move longer than this many local spacings tangles the cloud: the step is refused (a fixed
 #: run stops, an adaptive one retries smaller). Also the upper bound of ``spacings_per_step``.
