@@ -67,13 +67,18 @@ class CloudProblem:
     surface_tension: float = 0.0
 
     def free_surface_edges(self) -> NDArray:
-        """The α-shape's boundary edges (b, 2) on the free surface: neither both nodes on the
-        plate, nor both on the axis, nor both on the lateral side."""
-        edges = self.domain.boundary_edges
-        off = np.ones(len(edges), dtype=bool)
-        for mask in (self.on_plate, self.on_axis, self.on_lateral):
-            off &= ~mask[edges].all(axis=1)
-        return edges[off]
+        """``free_surface_edges`` of this problem's α-shape and node flags."""
+        return free_surface_edges(self.domain, (self.on_plate, self.on_axis, self.on_lateral))
+
+
+def free_surface_edges(domain, flags: tuple[NDArray, NDArray, NDArray]) -> NDArray:
+    """The α-shape's boundary edges (b, 2) on the free surface: neither both nodes on the plate,
+    nor both on the axis, nor both on the lateral side (``flags`` as in ``scene_problem``)."""
+    edges = domain.boundary_edges
+    off = np.ones(len(edges), dtype=bool)
+    for mask in flags:
+        off &= ~mask[edges].all(axis=1)
+    return edges[off]
 
 
 def scene_problem(
