@@ -170,7 +170,8 @@ def run(report) -> None:
     for solver, sizes in (("nem", (250, 1000)), ("fem-mini", (250,))):
         for n in sizes:
             r = relaxing_drop(solver, n, 5.0, 2e-4)
-            rows.append([solver, r["nodes"], r["velocity_first"], r["velocity"], r["pressure"]])
+            error = r["pressure"] - 1.0
+            rows.append([solver, r["nodes"], r["velocity_first"], r["velocity"], error])
             report.figure(f"capillarity.relaxing.{solver}.n{n}.velocity", r["velocity"])
             report.figure(f"capillarity.relaxing.{solver}.n{n}.pressure", r["pressure"])
-    report.table(["solver", "nodes", "max speed η/γ, step 1", "at 5 τ", "p/(2γ/R) at 5 τ"], rows)
+    report.table(["solver", "nodes", "max speed η/γ, step 1", "at 5 τ", "p/(2γ/R) − 1"], rows)
