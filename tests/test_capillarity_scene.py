@@ -121,3 +121,26 @@ def test_does_the_adaptive_fem_step_take_the_capillary_bound():
     shortest = np.linalg.norm(ends[:, 1] - ends[:, 0], axis=0).min()
     first = result.records["dt"][1]
     assert first == pytest.approx(CAPILLARY_PER_STEP * eta * shortest / gamma, rel=1e-12)
+
+
+def test_does_the_adaptive_nem_step_take_the_capillary_bound():
+    """The same drop at rest with NEM: the cloud stepper's step is the capillary bound too."""
+    from nem.api import run
+
+    over = {
+        "fluid.surface_tension": 0.05,
+        "fluid.gravity": 0.0,
+        "fluid.viscosity": 1.0,
+        "geometry.gap": 1e-3,
+        "geometry.nodes": 250,
+        "initial.velocity_z": 0.0,
+        "time.steps": None,
+        "time.end": 4e-3,
+        "time.dt": 1e-2,
+        "time.adaptive": True,
+        "output.vtk": False,
+    }
+    result = run(load_scene(IMPACT).with_overrides(over), "nem")
+    assert result.status == "ok", result.reason
+    criteria = list(result.records["dt_criterion"])
+    assert criteria[0] == "start" and set(criteria[1:-1]) == {"capillary"}, criteria

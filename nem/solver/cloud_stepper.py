@@ -22,6 +22,7 @@ started from and raises ``StepRejected``.
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -44,11 +45,13 @@ from nem.solver.discretisation import (
     Discretisation,
     InertiaStep,
     Solution,
+    free_surface_edges,
     scene_problem,
 )
 from nem.solver.timestep import (
     MAX_STEP_SPACINGS,
     TimeStep,
+    capillary_bound,
     proposed_step,
     step_or_restore,
     travel,
@@ -182,7 +185,17 @@ class CloudStepper:
             self.target,
             a=self.a if self.evolve_orientation else None,
             suspension=self.scene.suspension,
+            capillary=self._capillary_bound(),
         )
+
+    def _capillary_bound(self) -> float:
+        """``timestep.capillary_bound`` of the free surface's segments (inf without γ)."""
+        f = self.scene.fluid
+        if f.surface_tension <= 0.0:
+            return math.inf
+        edges = free_surface_edges(self.domain, (self.on_plate, self.on_axis, self.on_lateral))
+        lengths = np.linalg.norm(np.diff(self.nodes[edges], axis=1)[:, 0], axis=1)
+        return capillary_bound(lengths, eta=f.viscosity, gamma=f.surface_tension)
 
     def advance(self, dt: float) -> None:
         """One step of size ``dt`` from the current (solved) state.
