@@ -1,15 +1,14 @@
-"""Remeshing of the FEM baseline's domain with gmsh, keeping every boundary vertex (ALE + remesh).
+"""Remeshing of the FEM baseline's domain with gmsh, on a given boundary polygon (ALE + remesh).
 
-The boundary of the moved mesh (its loops of boundary edges, counter-clockwise) is handed to gmsh
-as a polygon: one geometry point per boundary vertex, one straight line per boundary edge, each
-meshed with its two end points only (a transfinite curve of 2 nodes: nodes added on the boundary
-would be split again by every later remesh, a runaway of the vertex count). gmsh's
-Frontal–Delaunay algorithm fills the interior with P1 triangles whose target size at each
-boundary vertex is the mean length of its two boundary edges, extended inwards. The boundary
-vertices are the old ones, so the new mesh has exactly the old boundary polygon: its
-area and its volume 2π ∫ r dA (Pappus: a function of the polygon alone) are the old mesh's to
-round-off (``tests/test_remesh.py``). Boundary tags (plate, axis, free, lateral) go with
-the edges: a new boundary edge is (a piece of) an old one and takes its tag.
+The polygon (``fem_baseline.resample.Polygon``: by default every boundary vertex of the moved
+mesh, its loops counter-clockwise; in a run, the loops resampled to a size that follows the
+film) is handed to gmsh: one geometry point per vertex, one straight line per edge, each meshed
+with its two end points only (a transfinite curve of 2 nodes: the polygon is the one given).
+gmsh's Frontal–Delaunay algorithm fills the interior with P1 triangles whose target size at
+each vertex is the polygon's, extended inwards. The new mesh's boundary is exactly the polygon:
+its area and its volume 2π ∫ r dA (Pappus: a function of the polygon alone) are the polygon's
+to round-off (``tests/test_remesh.py``, ``tests/test_resample.py``). Boundary tags (plate, axis,
+free, lateral) go with the polygon's edges.
 
 gmsh (GPL-2.0-or-later, with an exception for Netgen, METIS, OpenCASCADE and ParaView) is the
 optional extra ``remesh`` (``docs/ale_remesh.md``); it is imported only when a remesh is asked for.
@@ -30,6 +29,7 @@ from numpy.typing import NDArray
 from skfem import MeshTri
 
 from fem_baseline.quality import signed_areas
+from fem_baseline.resample import Polygon, mesh_polygon
 from nem.errors import BlowUp
 
 __all__ = ["Remeshed", "boundary_loops", "remesh"]
@@ -157,58 +157,44 @@ def _fill(loops: list[NDArray[np.float64]], sizes: list[NDArray[np.float64]]):
     return points_xy, triangles, np.array(edge), np.array(param)
 
 
-def remesh(mesh: MeshTri) -> Remeshed:
-    """A quality P1 mesh of ``mesh``'s domain keeping its boundary vertices and tags.
+def remesh(mesh: MeshTri, poly: Polygon | None = None) -> Remeshed:
+    """A quality P1 mesh of the polygon ``poly`` (default: ``mesh``'s boundary, every vertex
+    kept, ``fem_baseline.resample.mesh_polygon``), with its vertices and edge tags.
 
-    The target size at a boundary vertex is the mean length of its two boundary edges; no node
-    is added on the boundary, so the polygon, and with it the volume, is unchanged. Coordinates
-    are scaled to the unit box for gmsh (its tolerances are absolute); boundary nodes are then
-    placed from the old vertices exactly, x = (1 − s) x_i + s x_j on their edge (i, j).
+    No node is added on the boundary, so the polygon, and with it the volume, is the one given.
+    Coordinates are scaled to the unit box for gmsh (its tolerances are absolute); the boundary
+    nodes are then the polygon's vertices exactly.
     """
-    p = mesh.p.T
-    loops = boundary_loops(mesh)
-    origin = p.min(axis=0)
-    scale = float(np.ptp(p, axis=0).max())
-    scaled, sizes = [], []
-    for loop in loops:
-        xy = (p[loop] - origin) / scale
-        length = np.linalg.norm(np.roll(xy, -1, axis=0) - xy, axis=1)
-        sizes.append(0.5 * (length + np.roll(length, 1)))  # mean of the edges at each vertex
-        scaled.append(xy)
+    if poly is None:
+        poly = mesh_polygon(mesh, boundary_loops(mesh))
+    origin = poly.xy.min(axis=0)
+    scale = float(np.ptp(poly.xy, axis=0).max())
+    scaled = [(poly.xy[loop] - origin) / scale for loop in poly.loops]
+    sizes = [poly.size[loop] / scale for loop in poly.loops]
     nodes, triangles, edge, s = _fill(scaled, sizes)
-    tails = np.concatenate(loops)
-    heads = np.concatenate([np.roll(loop, -1) for loop in loops])
     on_edge = edge >= 0
-    ends = np.vstack([tails[edge[on_edge]], heads[edge[on_edge]]])
-    # the parameter along the old edge, from gmsh's node projected on it (its own s is its own
-    # parametrisation), so the node is on the straight edge to round-off
-    d = p[ends[1]] - p[ends[0]]
-    x = origin + scale * nodes[on_edge]
-    s = np.where(s[on_edge] == 0.0, 0.0, np.sum((x - p[ends[0]]) * d, axis=1) / np.sum(d * d, 1))
-    s = np.clip(s, 0.0, 1.0)
-    boundary_xy = p[ends[0]] + s[:, None] * d
-    ends[1, s == 0.0] = ends[0, s == 0.0]  # an old vertex lies on itself alone
-    points = np.vstack([boundary_xy, origin + scale * nodes[~on_edge]])
+    if np.any(s[on_edge] != 0.0) or not np.array_equal(edge[on_edge], np.arange(len(poly.xy))):
+        raise BlowUp("remesh: gmsh added a node on the boundary")
+    points = np.vstack([poly.xy, origin + scale * nodes[~on_edge]])
     if np.any(signed_areas(points.T, triangles) <= 0):
         triangles = triangles[[0, 2, 1]]  # gmsh's orientation: make it counter-clockwise
     if np.any(signed_areas(points.T, triangles) <= 0):
         raise BlowUp("remesh: gmsh returned an inverted triangle")
     new = MeshTri(np.ascontiguousarray(points.T), np.ascontiguousarray(triangles), sort_t=False)
-    return Remeshed(_tagged(new, mesh, ends), ends, s)
+    return Remeshed(_tagged(new, poly), poly.ends, poly.s)
 
 
-def _tagged(new: MeshTri, old: MeshTri, ends: NDArray[np.int64]) -> MeshTri:
-    """``new`` with the old mesh's boundary tags: a new boundary edge takes the tag of the old
-    edge it is a piece of (the two old vertices its end points lie between)."""
-    n = old.nvertices
+def _tagged(new: MeshTri, poly: Polygon) -> MeshTri:
+    """``new`` with the polygon's edge tags (its boundary vertices are the polygon's)."""
+    nb = len(poly.xy)
     boundary = new.boundary_facets()
     u, v = new.facets[:, boundary]
-    if max(u.max(), v.max()) >= ends.shape[1]:
+    if max(u.max(), v.max()) >= nb:
         raise BlowUp("remesh: a boundary edge of gmsh's mesh ends inside the domain")
-    carriers = np.vstack([ends[:, u], ends[:, v]])  # two old vertices between them
-    key = carriers.min(axis=0) * n + carriers.max(axis=0)
-    tags = {}
-    for name, facets in (old.boundaries or {}).items():
-        fa, fb = old.facets[:, facets]
-        tags[name] = boundary[np.isin(key, np.minimum(fa, fb) * n + np.maximum(fa, fb))]
+    edges = poly.edges()
+    key = np.minimum(u, v) * nb + np.maximum(u, v)
+    edge_key = np.minimum(edges[:, 0], edges[:, 1]) * nb + np.maximum(edges[:, 0], edges[:, 1])
+    tag_of = dict(zip(edge_key.tolist(), poly.tags[edges[:, 0]].tolist(), strict=True))
+    names = np.array([tag_of.get(k, "") for k in key.tolist()], dtype=object)
+    tags = {name: boundary[names == name] for name in set(poly.tags.tolist()) - {""}}
     return new.with_boundaries(tags)

@@ -6,10 +6,11 @@ with v − v_mesh and updated by ``nem.physics.orientation.step``; Basis rebuilt
 problem re-solved on the moved mesh. An inverted element or a non-finite solution refuses the
 step (``nem.errors.StepRejected``, the state restored), which stops a fixed-Δt run and makes an
 adaptive one retry smaller until ``time.dt_min``; the mesh quality is recorded every step. With
-``fem.remesh`` the domain is remeshed (``fem_baseline.remesh``: same boundary polygon) when the
-step's mesh falls below ``fem.remesh_min_angle``, and before a move that would invert a triangle
-is given up; a (and with inertia the velocity) is carried over by interpolation
-(``fem_baseline.transfer``); the step records count, time and the transfer's changes.
+``fem.remesh`` the domain is remeshed (``fem_baseline.remesh``, its boundary resampled to a size
+that follows the film, ``fem_baseline.resample``) when the step's mesh falls below
+``fem.remesh_min_angle``, and before a move that would invert a triangle is given up; a (and
+with inertia the velocity) is carried over (``fem_baseline.transfer``); with
+``time.volume_correction`` each move restores its volume (``fem_baseline.surface``).
 ``propose_dt`` applies the same criteria as the NEM stepper (``nem.solver.timestep``: shear,
 displacement against the shortest edge at each vertex, orientation) on the vertices.
 
@@ -30,14 +31,17 @@ from skfem import Basis, MeshTri
 
 from fem_baseline import ale
 from fem_baseline.inertia import inertia_system, kinetic_energy, uniform_velocity
-from fem_baseline.mesh import mesh_profile, mesh_sphere, plate_facets
+from fem_baseline.mesh import mesh_profile, mesh_sphere
 from fem_baseline.pairs import get_pair
 from fem_baseline.quality import mesh_quality, signed_areas
+from fem_baseline.remesh import boundary_loops, remesh
+from fem_baseline.resample import SizeRule, mesh_polygon, resampled
 from fem_baseline.stokes import StokesSolution, solve_stokes
+from fem_baseline.surface import landed, volume_restored
 from fem_baseline.transfer import carried, transfer_changes, transfer_dofs, transferred_history
 from nem import exact_solutions as exact
 from nem.errors import BlowUp, StepRejected
-from nem.geometry.boundary import edge_spacing, on_line, plate_and_axis
+from nem.geometry.boundary import edge_spacing, plate_and_axis
 from nem.geometry.delaunay import triangle_volumes
 from nem.io import Snapshot, header_for
 from nem.linalg import LINEAR_RECORD, NO_SOLVE_RECORD, LinearSolver
@@ -59,8 +63,18 @@ BOUNDARY_FLAGS: dict[str, int] = {"plate": 1, "axis": 2, "free": 4, "lateral": 8
 #: factor below what that remesh reached, not at every step
 REPEAT_FACTOR = 0.9
 #: the step record of ``fem.remesh``: count, total wall time [s], the last transfer's relative
-#: changes of ∫a dV (largest component, against ∫ tr a dV) and of the volume
-NO_REMESH = {"n_remesh": 0, "remesh_s": 0.0, "remesh_a_change": 0.0, "remesh_volume_change": 0.0}
+#: changes of ∫a dV (largest component, against ∫ tr a dV) and of the volume, the resampling's
+#: change of volume before its correction, the most vertices a remesh gave
+NO_REMESH = dict.fromkeys(("n_remesh", "remesh_vertices_max"), 0) | dict.fromkeys(
+    ("remesh_s", "remesh_a_change", "remesh_volume_change", "remesh_resample_volume"), 0.0
+)
+
+
+#: the stepper's state a refused step restores
+_STATE = tuple(
+    "mesh a solution step_count on_plate history"
+    " vertex_history gradient_history linear remesh_record remesh_quality".split()
+)
 
 
 class _Inverted(BlowUp):
@@ -114,6 +128,7 @@ class FemStepper:
         self.linear = LinearSolver(scene.solver.linear)  # warm start and AMG reuse across steps
         self.remesh_record = dict(NO_REMESH)
         self.remesh_quality = np.inf  # the smallest angle the last remesh reached [deg]
+        self.size_rule = SizeRule.of(mesh)  # the remesh's target size (fem_baseline.resample)
 
     # -- driver protocol -------------------------------------------------------------------
     def header(self) -> dict:
@@ -164,20 +179,7 @@ class FemStepper:
         A failed step (inverted element, non-finite solution) restores the state and raises
         ``StepRejected`` with a smaller Δt.
         """
-        names = (
-            "mesh",
-            "a",
-            "solution",
-            "step_count",
-            "on_plate",
-            "history",
-            "vertex_history",
-            "gradient_history",
-            "linear",
-            "remesh_record",
-            "remesh_quality",
-        )
-        saved = {name: getattr(self, name) for name in names}
+        saved = {name: getattr(self, name) for name in _STATE}
         try:
             self._step(dt)
         except BlowUp as exc:
@@ -223,6 +225,10 @@ class FemStepper:
             v = past.extrapolated(dt)
             v[self.on_plate] = 0.0  # a vertex that landed last step has v^{n−1} ≠ 0
         new, w = self._moved(self.mesh, v, dt)
+        if self.scene.fem.remesh and self.scene.time.volume_correction:
+            restored = volume_restored(self.mesh, new, self.on_plate)
+            w = w + (restored.p - new.p).T / dt  # the mesh moves with the correction
+            new = self._checked(restored)
         if self.evolve_a:
             if adams:
                 L = self.gradient_history.extrapolated(dt).reshape(-1, 3, 3)
@@ -286,24 +292,27 @@ class FemStepper:
     def _moved(self, mesh: MeshTri, v: NDArray, dt: float) -> tuple[MeshTri, NDArray]:
         window = self.scene.geometry.lateral != "free"  # a piece of an infinite film
         new, w = ale.move_mesh(mesh, v, dt, self.scene.fem.smoothing, window)
-        new = self._land(new)
-        n_bad = int(np.sum(signed_areas(new.p, new.t) <= 0))
-        if n_bad:
-            raise _Inverted(f"inverted element at step {self.step_count} ({n_bad} triangles)")
-        return new, w
+        new, self.on_plate = landed(new, self.on_plate, mesh.p)
+        return self._checked(new), w
+
+    def _checked(self, mesh: MeshTri) -> MeshTri:  # raise _Inverted if a triangle inverts
+        n_bad = int(np.sum(signed_areas(mesh.p, mesh.t) <= 0))
+        if not n_bad:
+            return mesh
+        raise _Inverted(f"inverted element at step {self.step_count} ({n_bad} triangles)")
 
     def _remesh(self) -> None:
-        """Remesh the current domain (same boundary polygon), carry a, the plate vertices and
-        the histories over, and re-solve (with inertia: carry the velocity and pressure)."""
-        from fem_baseline.remesh import remesh  # gmsh: the optional extra, only when asked for
-
+        """Remesh the current domain (its boundary resampled, the volume kept), carry a, the plate
+        vertices and the histories over, and re-solve (with inertia: carry v and p)."""
         tic = time.perf_counter()
         old, sol, a_old = self.mesh, self.solution, self.a
-        out = remesh(old)
+        poly = mesh_polygon(old, boundary_loops(old))
+        poly, plate, resample_change = resampled(old, poly, self.size_rule, self.on_plate)
+        out = remesh(old, poly)
         new = out.mesh
         a = carried(old, out, self.a)
         on_plate = np.zeros(new.nvertices, dtype=bool)
-        on_plate[: out.s.size] = self.on_plate[out.ends].all(axis=0)  # both ends on the plate
+        on_plate[: out.s.size] = plate
         self.mesh, self.a, self.on_plate = new, a, on_plate
         self.linear = LinearSolver(self.scene.solver.linear)  # a new system: no AMG reuse
         if self.history is not None:  # inertia: the velocity is state, carried, not solved
@@ -330,19 +339,9 @@ class FemStepper:
             "remesh_s": r["remesh_s"] + time.perf_counter() - tic,
             "remesh_a_change": a_change,
             "remesh_volume_change": volume_change,
+            "remesh_resample_volume": resample_change,
+            "remesh_vertices_max": max(r["remesh_vertices_max"], int(new.nvertices)),
         }
-
-    def _land(self, mesh: MeshTri) -> MeshTri:
-        """Vertices at or below the plate (or on it by the boundary rule) are put on z = 0 and
-        are no-slip plate vertices from then on; the plate tag gets their facets."""
-        z = mesh.p[1]
-        reach = ((z <= 0.0) | on_line(z, 0.0, edge_spacing(mesh.p.T, mesh.t.T))) & ~self.on_plate
-        if not reach.any():
-            return mesh
-        p = mesh.p.copy()
-        p[1, reach | self.on_plate] = 0.0
-        self.on_plate = self.on_plate | reach
-        return plate_facets(replace(mesh, doflocs=p), self.on_plate)
 
     def _initial_state(self) -> StokesSolution:
         """Step 0 of an inertial run: the scene's uniform velocity, zero on plate vertices.

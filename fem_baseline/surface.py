@@ -1,0 +1,63 @@
+"""What the ALE move does to the boundary vertices after each step: plate contact and the volume.
+
+- Plate contact: a vertex at or below the plate (or on it by the boundary rule) is put on z = 0
+  and is a no-slip plate vertex from then on. A vertex whose landing would put all three vertices
+  of one of its triangles on the plate (a flattened triangle: at a contact line whose wedge is
+  thinner than one step's fall) waits instead at half its height; a later remesh lands it at
+  the contact line (``fem_baseline.resample``).
+- ``time.volume_correction``: the straight move of a step along curved paths changes the
+  boundary polygon's volume by O(Δt³); as the NEM cloud does, the free-surface vertices off the
+  plate are moved along the volume gradient, each in proportion to the square of its
+  displacement, by the one amount that restores the step's starting volume
+  (``nem.solver.volume.restore_volume``; ``tests/test_resample.py``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+from numpy.typing import NDArray
+from skfem import MeshTri
+
+from fem_baseline.mesh import plate_facets
+from fem_baseline.remesh import boundary_loops
+from nem.geometry.boundary import edge_spacing, on_line
+from nem.solver.volume import polygon_volume, restore_volume
+
+__all__ = ["landed", "volume_restored"]
+
+
+def landed(mesh: MeshTri, on_plate: NDArray[np.bool_], start: NDArray) -> tuple[MeshTri, NDArray]:
+    """``mesh`` (moved from vertex positions ``start`` (2, n)) with the vertices that reach the
+    plate on it, and the new plate flags (module doc); the plate tag gets their facets."""
+    z = mesh.p[1]
+    reach = ((z <= 0.0) | on_line(z, 0.0, edge_spacing(mesh.p.T, mesh.t.T))) & ~on_plate
+    if not reach.any():
+        return mesh, on_plate
+    after = on_plate | reach
+    flat = after[mesh.t].all(axis=0) & ~on_plate[mesh.t].all(axis=0)
+    wait = np.zeros_like(reach)
+    wait[mesh.t[:, flat].ravel()] = True
+    wait &= reach
+    p = mesh.p.copy()
+    p[1, wait] = 0.5 * np.maximum(start[1, wait], 0.0)
+    after = on_plate | (reach & ~wait)
+    p[1, after] = 0.0
+    return plate_facets(replace(mesh, doflocs=p), after), after
+
+
+def volume_restored(old: MeshTri, new: MeshTri, on_plate: NDArray[np.bool_]) -> MeshTri:
+    """``new`` (moved from ``old``, same numbering) with its free surface moved back to
+    ``old``'s volume (module doc); unchanged if no free vertex moved."""
+    edges = np.vstack([np.column_stack([lp, np.roll(lp, -1)]) for lp in boundary_loops(new)])
+    free_facets = new.boundaries.get("free", np.zeros(0, dtype=np.int64))
+    free = np.zeros(new.nvertices, dtype=bool)
+    free[new.facets[:, free_facets].ravel()] = True
+    free &= ~on_plate
+    weight = np.where(free, np.sum((new.p - old.p) ** 2, axis=0), 0.0)
+    on_axis = on_line(new.p[0], 0.0, edge_spacing(new.p.T, new.t.T))
+    volume = polygon_volume(old.p.T, edges)
+    p = restore_volume(new.p.T, edges, volume, weight, on_axis).T
+    p[1] = np.maximum(p[1], 0.0)  # round-off must not push a vertex at the plate below it
+    return replace(new, doflocs=np.ascontiguousarray(p))

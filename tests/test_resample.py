@@ -1,0 +1,133 @@
+"""The remesh's boundary resampling and the ALE surface rules keep the volume: the resampling's
+change is put back to round-off, splitting on chords changes none, plate landing flattens no
+triangle (fem_baseline/resample.py, fem_baseline/surface.py, docs/ale_remesh.md)."""
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+from skfem import MeshTri
+
+from fem_baseline.mesh import mesh_profile
+from fem_baseline.quality import signed_areas
+from fem_baseline.remesh import boundary_loops
+from fem_baseline.resample import MERGE, SPLIT, SizeRule, mesh_polygon, resampled
+from fem_baseline.surface import landed, volume_restored
+from fem_baseline.transfer import integral_p1
+
+R, H = 3e-3, 1e-3
+
+
+def _volume(mesh):
+    return float(integral_p1(mesh, np.ones(mesh.nvertices)))
+
+
+def _film(nr=40, nz=6):
+    """A drop whose free surface is crowded near the axis and stretched at the rim (as a
+    spreading film leaves it): r → R ξ² on a smooth profile."""
+    mesh = mesh_profile(lambda r: H * np.exp(-((r / 2e-3) ** 2)), R, nr, nz)
+    r, z = mesh.p
+    xi = r / R
+    r2 = R * xi**2
+    profile = H * np.exp(-((r2 / 2e-3) ** 2))
+    z2 = z / np.maximum(H * np.exp(-((r / 2e-3) ** 2)), 1e-300) * profile
+    return replace(mesh, doflocs=np.vstack([r2, z2]))
+
+
+def test_resampling_changes_the_free_surface_and_restores_the_volume():
+    mesh = _film()
+    rule = SizeRule(initial=1.5e-4, nodes=mesh.nvertices)
+    poly = mesh_polygon(mesh, boundary_loops(mesh))
+    plate = np.isclose(mesh.p[1], 0.0)
+    new, on_plate, change = resampled(mesh, poly, rule, plate)
+    # vertices were removed near the axis (crowded) and added at the rim (stretched)
+    kept = new.ends[0, new.s == 0.0]
+    assert np.any(new.s > 0.0) and len(kept) < len(poly.xy) and change != 0.0
+    assert abs(new.volume() / poly.volume() - 1.0) < 1e-10
+    # the corners stay: the axis top, the plate's ends
+    for corner in ([0.0, H], [0.0, 0.0], [R, 0.0]):
+        assert np.min(np.linalg.norm(new.xy - np.array(corner), axis=1)) < 1e-15
+    # every new edge is below SPLIT target sizes where it was split (none much longer)
+    e = new.edges()
+    length = np.linalg.norm(new.xy[e[:, 1]] - new.xy[e[:, 0]], axis=1)
+    mean = 0.5 * (new.size[e[:, 0]] + new.size[e[:, 1]])
+    assert np.all(length < 2 * SPLIT * mean)
+    # a plate vertex is on z = 0
+    assert np.all(new.xy[on_plate, 1] == 0.0)
+
+
+def test_splitting_alone_changes_no_volume():
+    mesh = _film(10, 3)
+    rule = SizeRule(initial=5e-5, nodes=10 * mesh.nvertices)  # every edge is long: only splits
+    poly = mesh_polygon(mesh, boundary_loops(mesh))
+    new, _, change = resampled(mesh, poly, rule, np.isclose(mesh.p[1], 0.0))
+    assert len(new.xy) > 2 * len(poly.xy)
+    assert abs(change) < 1e-13
+    length = np.linalg.norm(np.diff(new.xy[new.edges()], axis=1)[:, 0], axis=1)
+    assert np.all(length < SPLIT * 5e-5 * 1.01) and MERGE <= SPLIT
+
+
+def test_remesh_of_a_resampled_polygon_keeps_its_volume():
+    pytest.importorskip("gmsh")
+    from fem_baseline.remesh import remesh
+
+    mesh = _film()
+    poly = mesh_polygon(mesh, boundary_loops(mesh))
+    new, _, _ = resampled(mesh, poly, SizeRule.of(mesh), np.isclose(mesh.p[1], 0.0))
+    out = remesh(mesh, new)
+    assert np.array_equal(out.mesh.p[:, : len(new.xy)].T, new.xy)
+    assert abs(_volume(out.mesh) / _volume(mesh) - 1.0) < 1e-10
+    assert np.all(signed_areas(out.mesh.p, out.mesh.t) > 0)
+    assert set(out.mesh.boundaries) == set(mesh.boundaries)
+
+
+def test_volume_restored_after_a_move():
+    old = mesh_profile(lambda r: H * np.exp(-((r / 2e-3) ** 2)), R, 20, 5)
+    rng = np.random.default_rng(1)
+    p = old.p.copy()
+    top = old.p[1] > 0
+    p[:, top] += 1e-6 * rng.normal(size=(2, top.sum())) * (old.p[0, top] > 0)
+    p[1, top] += 2e-6 * old.p[1, top] / H  # a net swelling
+    moved = replace(old, doflocs=p)
+    assert abs(_volume(moved) / _volume(old) - 1) > 1e-4
+    plate = np.isclose(old.p[1], 0.0)
+    fixed = volume_restored(old, moved, plate)
+    assert abs(_volume(fixed) / _volume(old) - 1) < 1e-12
+    assert np.array_equal(fixed.p[:, plate], moved.p[:, plate])
+
+
+def test_landing_that_would_flatten_a_triangle_waits():
+    # a wedge at a contact line: plate vertices 0, 1 and a free vertex 2 above and beyond 1
+    p = np.array([[0.0, 1.0, 1.5, 0.0], [0.0, 0.0, 0.05, 0.6]])
+    t = np.array([[0, 1, 2], [0, 2, 3]]).T
+    mesh = MeshTri(p, t, sort_t=False).with_boundaries({})
+    plate = np.array([True, True, False, False])
+    moved = replace(mesh, doflocs=p + np.array([[0.0], [-0.1]]) * np.array([0, 0, 1, 0]))
+    out, on_plate = landed(moved, plate, mesh.p)
+    assert not on_plate[2] and 0.0 < out.p[1, 2] < 0.05
+    assert np.all(signed_areas(out.p, out.t) > 0)
+
+
+def _drop_60s(**over):
+    from nem.scene import load_scene
+
+    scene = load_scene(Path(__file__).resolve().parents[1] / "scenes" / "paper_drop_60s.toml")
+    return scene.with_overrides({"output.vtk": False, "fem.remesh": True, **over})
+
+
+@pytest.mark.slow
+def test_remeshed_spin_keeps_its_volume_without_the_step_correction():
+    """15 s of the 60 s drop at 400 vertices with ALE + remesh, the per-step volume correction
+    off: the moves and remeshes together keep the volume within 1 %."""
+    pytest.importorskip("gmsh")
+    from fem_baseline.stepper import FemStepper
+    from nem.driver import run
+
+    scene = _drop_60s(**{"time.end": 15.0, "geometry.nodes": 400, "time.volume_correction": False})
+    result = run(scene, FemStepper(scene, "fem-p2p1"), None, progress=False)
+    assert result.status == "ok", result.reason
+    first, last = result.records[0], result.records[-1]
+    assert last["t"] == pytest.approx(15.0) and last["n_remesh"] >= 1
+    assert abs(last["volume"] / first["volume"] - 1.0) < 0.01
+    assert all(abs(r["remesh_volume_change"]) < 1e-10 for r in result.records)
