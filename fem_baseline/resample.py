@@ -99,12 +99,15 @@ class SizeRule:
 
     initial: float  # Δ₀ [m]
     nodes: int  # N₀
+    volume: float = 1.0  # V₀ [m³], the scale of the run's volume records
 
     @classmethod
     def of(cls, mesh: MeshTri) -> SizeRule:
         """Δ₀ = √(DENSITY A / N₀): the side at which the mesh's area A holds its N₀ vertices."""
-        area = float(np.sum(_areas(mesh)))
-        return cls(float(np.sqrt(DENSITY * area / mesh.nvertices)), int(mesh.nvertices))
+        areas = _areas(mesh)
+        spacing = float(np.sqrt(DENSITY * np.sum(areas) / mesh.nvertices))
+        volume = 2.0 * np.pi * float(np.sum(areas * mesh.p[0, mesh.t].mean(axis=0)))  # Pappus
+        return cls(spacing, int(mesh.nvertices), volume)
 
     def sizes(self, mesh: MeshTri, poly: Polygon, points: NDArray) -> NDArray:
         """S at ``points`` (m, 2) for the film bounded by ``poly`` on ``mesh``'s domain."""

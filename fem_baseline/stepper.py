@@ -9,8 +9,9 @@ adaptive one retry smaller until ``time.dt_min``; the mesh quality is recorded e
 ``fem.remesh`` the domain is remeshed (``fem_baseline.remesh``, its boundary resampled to a size
 that follows the film, ``fem_baseline.resample``) when the step's mesh falls below
 ``fem.remesh_min_angle``, and before a move that would invert a triangle is given up; a (and
-with inertia the velocity) is carried over (``fem_baseline.transfer``); with
-``time.volume_correction`` each move restores its volume (``fem_baseline.surface``).
+with inertia the velocity) is carried over (``fem_baseline.transfer``); each move restores the
+volume it started with (``fem_baseline.surface``; not in a window of a film, which exchanges
+fluid with the rest of it).
 ``propose_dt`` applies the same criteria as the NEM stepper (``nem.solver.timestep``: shear,
 displacement against the shortest edge at each vertex, orientation) on the vertices.
 
@@ -37,7 +38,7 @@ from fem_baseline.quality import mesh_quality, signed_areas
 from fem_baseline.remesh import boundary_loops, remesh
 from fem_baseline.resample import SizeRule, mesh_polygon, resampled
 from fem_baseline.stokes import StokesSolution, solve_stokes
-from fem_baseline.surface import landed, volume_restored
+from fem_baseline.surface import landed, mesh_volume, volume_restored
 from fem_baseline.transfer import carried, transfer_changes, transfer_dofs, transferred_history
 from nem import exact_solutions as exact
 from nem.errors import BlowUp, StepRejected
@@ -62,10 +63,11 @@ BOUNDARY_FLAGS: dict[str, int] = {"plate": 1, "axis": 2, "free": 4, "lateral": 8
 #: the threshold allows no better) is remeshed again once its smallest angle has fallen by this
 #: factor below what that remesh reached, not at every step
 REPEAT_FACTOR = 0.9
-#: the step record of ``fem.remesh``: count, total wall time [s], the last transfer's relative
-#: changes of ∫a dV (largest component, against ∫ tr a dV) and of the volume, the resampling's
-#: change of volume before its correction, the most vertices a remesh gave
-NO_REMESH = dict.fromkeys(("n_remesh", "remesh_vertices_max"), 0) | dict.fromkeys(
+#: the step record of ``fem.remesh``: count, most vertices a remesh gave, net volume the moves'
+#: corrections put back (``fem_baseline.surface``, over V0), total wall time [s], the last
+#: transfer's relative changes of ∫a dV (largest component, against ∫ tr a dV) and of the
+#: volume, and the resampling's change of volume before its correction
+NO_REMESH = {"n_remesh": 0, "remesh_vertices_max": 0, "volume_corrected": 0.0} | dict.fromkeys(
     ("remesh_s", "remesh_a_change", "remesh_volume_change", "remesh_resample_volume"), 0.0
 )
 
@@ -225,9 +227,12 @@ class FemStepper:
             v = past.extrapolated(dt)
             v[self.on_plate] = 0.0  # a vertex that landed last step has v^{n−1} ≠ 0
         new, w = self._moved(self.mesh, v, dt)
-        if self.scene.fem.remesh and self.scene.time.volume_correction:
+        if self.scene.fem.remesh and self.scene.geometry.lateral == "free":
             restored = volume_restored(self.mesh, new, self.on_plate)
             w = w + (restored.p - new.p).T / dt  # the mesh moves with the correction
+            change = (mesh_volume(restored) - mesh_volume(new)) / self.size_rule.volume
+            net = self.remesh_record["volume_corrected"] + change
+            self.remesh_record = {**self.remesh_record, "volume_corrected": net}
             new = self._checked(restored)
         if self.evolve_a:
             if adams:

@@ -5,11 +5,14 @@
   of one of its triangles on the plate (a flattened triangle: at a contact line whose wedge is
   thinner than one step's fall) waits instead at half its height; a later remesh lands it at
   the contact line (``fem_baseline.resample``).
-- ``time.volume_correction``: the straight move of a step along curved paths changes the
-  boundary polygon's volume by O(Δt³); as the NEM cloud does, the free-surface vertices off the
-  plate are moved along the volume gradient, each in proportion to the square of its
-  displacement, by the one amount that restores the step's starting volume
-  (``nem.solver.volume.restore_volume``; ``tests/test_resample.py``).
+- The volume (``fem.remesh``): the discrete velocity conserves it exactly (the constant is in
+  the pressure space, so ∮ r u_h·n dΓ = 0), but the boundary polygon moves with its vertex
+  velocities alone (not the flux through the P2 midsides) and straight along curved paths,
+  and the landing cuts off what went below the plate. As the NEM cloud does
+  (``time.volume_correction``), the free-surface vertices off the plate are moved along the
+  volume gradient, each in proportion to the square of its displacement, by the one amount that
+  restores the step's starting volume (``nem.solver.volume.restore_volume``;
+  ``tests/test_resample.py``); the step records what it put back.
 """
 
 from __future__ import annotations
@@ -25,7 +28,7 @@ from fem_baseline.remesh import boundary_loops
 from nem.geometry.boundary import edge_spacing, on_line
 from nem.solver.volume import polygon_volume, restore_volume
 
-__all__ = ["landed", "volume_restored"]
+__all__ = ["landed", "mesh_volume", "volume_restored"]
 
 
 def landed(mesh: MeshTri, on_plate: NDArray[np.bool_], start: NDArray) -> tuple[MeshTri, NDArray]:
@@ -47,17 +50,28 @@ def landed(mesh: MeshTri, on_plate: NDArray[np.bool_], start: NDArray) -> tuple[
     return plate_facets(replace(mesh, doflocs=p), after), after
 
 
-def volume_restored(old: MeshTri, new: MeshTri, on_plate: NDArray[np.bool_]) -> MeshTri:
+def volume_restored(
+    old: MeshTri, new: MeshTri, on_plate: NDArray[np.bool_], volume: float | None = None
+) -> MeshTri:
     """``new`` (moved from ``old``, same numbering) with its free surface moved back to
-    ``old``'s volume (module doc); unchanged if no free vertex moved."""
-    edges = np.vstack([np.column_stack([lp, np.roll(lp, -1)]) for lp in boundary_loops(new)])
+    ``volume`` (default ``old``'s; module doc); unchanged if no free vertex moved."""
+    edges = _edges(new)
     free_facets = new.boundaries.get("free", np.zeros(0, dtype=np.int64))
     free = np.zeros(new.nvertices, dtype=bool)
     free[new.facets[:, free_facets].ravel()] = True
     free &= ~on_plate
     weight = np.where(free, np.sum((new.p - old.p) ** 2, axis=0), 0.0)
     on_axis = on_line(new.p[0], 0.0, edge_spacing(new.p.T, new.t.T))
-    volume = polygon_volume(old.p.T, edges)
+    volume = polygon_volume(old.p.T, edges) if volume is None else volume
     p = restore_volume(new.p.T, edges, volume, weight, on_axis).T
     p[1] = np.maximum(p[1], 0.0)  # round-off must not push a vertex at the plate below it
     return replace(new, doflocs=np.ascontiguousarray(p))
+
+
+def mesh_volume(mesh: MeshTri) -> float:
+    """2π ∫ r dA of ``mesh``'s domain (its boundary polygon, ``polygon_volume``)."""
+    return polygon_volume(mesh.p.T, _edges(mesh))
+
+
+def _edges(mesh: MeshTri) -> NDArray:
+    return np.vstack([np.column_stack([lp, np.roll(lp, -1)]) for lp in boundary_loops(mesh)])

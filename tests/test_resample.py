@@ -117,17 +117,19 @@ def _drop_60s(**over):
 
 
 @pytest.mark.slow
-def test_remeshed_spin_keeps_its_volume_without_the_step_correction():
-    """15 s of the 60 s drop at 400 vertices with ALE + remesh, the per-step volume correction
-    off: the moves and remeshes together keep the volume within 1 %."""
+def test_remeshed_spin_keeps_its_volume():
+    """15 s of the 60 s drop at 400 vertices with ALE + remesh: the volume is the initial one to
+    round-off, no remesh changes it, and the moves' corrections put back less than 1 % (the drift
+    the moves alone would have had)."""
     pytest.importorskip("gmsh")
     from fem_baseline.stepper import FemStepper
     from nem.driver import run
 
-    scene = _drop_60s(**{"time.end": 15.0, "geometry.nodes": 400, "time.volume_correction": False})
+    scene = _drop_60s(**{"time.end": 15.0, "geometry.nodes": 400})
     result = run(scene, FemStepper(scene, "fem-p2p1"), None, progress=False)
     assert result.status == "ok", result.reason
     first, last = result.records[0], result.records[-1]
     assert last["t"] == pytest.approx(15.0) and last["n_remesh"] >= 1
-    assert abs(last["volume"] / first["volume"] - 1.0) < 0.01
+    assert abs(last["volume"] / first["volume"] - 1.0) < 1e-10
     assert all(abs(r["remesh_volume_change"]) < 1e-10 for r in result.records)
+    assert 0.0 < abs(last["volume_corrected"]) < 0.01
