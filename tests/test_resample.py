@@ -97,6 +97,24 @@ def test_volume_restored_after_a_move():
     assert np.array_equal(fixed.p[:, plate], moved.p[:, plate])
 
 
+def test_rolling_contact_vertex_lands_keeping_the_volume():
+    # plate 0-1 (1 the contact vertex), a free vertex 2 rolled past it just above the plate
+    p = np.array([[0.0, 1.0, 1.2, 1.0, 0.0], [0.0, 0.0, 0.01, 0.3, 0.5]])
+    t = np.array([[0, 1, 3], [1, 2, 3], [0, 3, 4]]).T
+    mesh = MeshTri(p, t, sort_t=False)
+    facets = {tuple(sorted(e)): k for k, e in enumerate(mesh.facets.T.tolist())}
+    tags = {"plate": [(0, 1)], "free": [(1, 2), (2, 3), (3, 4)], "axis": [(0, 4)]}
+    mesh = mesh.with_boundaries({k: np.array([facets[e] for e in v]) for k, v in tags.items()})
+    poly = mesh_polygon(mesh, boundary_loops(mesh))
+    plate = np.array([True, True, False, False, False])
+    new, on_plate, change = resampled(mesh, poly, SizeRule(0.4, 5), plate)
+    # vertex 2 is on the plate beyond the old contact line, the volume unchanged by its landing
+    at = np.flatnonzero((new.ends[0] == 2) & (new.s == 0.0))
+    assert on_plate[at].all() and new.xy[at, 1] == 0.0 and new.xy[at, 0] > 1.0
+    assert abs(change) < 1e-14
+    assert np.all(new.tags[on_plate & np.roll(on_plate, -1)] == "plate")
+
+
 def test_landing_that_would_flatten_a_triangle_waits():
     # a wedge at a contact line: plate vertices 0, 1 and a free vertex 2 above and beyond 1
     p = np.array([[0.0, 1.0, 1.5, 0.0], [0.0, 0.0, 0.05, 0.6]])
