@@ -49,11 +49,7 @@ from nem.linalg import LINEAR_RECORD, NO_SOLVE_RECORD, LinearSolver
 from nem.physics import kinematics, orientation
 from nem.scene import Scene
 from nem.solver.inertia import VelocityHistory
-from nem.solver.timestep import (
-    RETRY_FACTOR,
-    TimeStep,
-    proposed_step,
-)
+from nem.solver.timestep import RETRY_FACTOR, TimeStep, proposed_step
 
 __all__ = ["BOUNDARY_FLAGS", "FemStepper", "grid_for_nodes"]
 
@@ -340,6 +336,7 @@ class FemStepper:
         a_change, volume_change = transfer_changes(old, new, a_old, a)
         r = self.remesh_record
         self.remesh_record = {
+            **r,
             "n_remesh": r["n_remesh"] + 1,
             "remesh_s": r["remesh_s"] + time.perf_counter() - tic,
             "remesh_a_change": a_change,
