@@ -57,9 +57,6 @@ FOLLOWERS = (
 #: their node count in the full run: a 60 s spin of them on the full cloud costs more than the
 #: verification budget allows (the quick run uses the quick cloud)
 FOLLOWER_NODES = 300
-#: followers left out of the full run: ALE with remeshing refines the mesh as the film spreads,
-#: and its 60 s spin costs more than the budget even from 300 nodes (the quick run keeps it)
-FULL_SKIP = ("spin_long.fem_p2p1_remesh",)
 
 
 def settings(quick: bool) -> tuple[int, float, tuple[str, ...]]:
@@ -175,8 +172,6 @@ def sweep(quick: bool) -> list[LongRun]:
         runs.append(long_run(f"FEM {solver}", key, base, solver))
     n_follow = min(nodes, FOLLOWER_NODES)
     for label, key, solver, overrides in FOLLOWERS:
-        if not quick and key in FULL_SKIP:
-            continue
         scene = base.with_overrides({"geometry.nodes": n_follow, **overrides})
         runs.append(long_run(f"{label} ({n_follow} nodes)", key, scene, solver))
     return runs
