@@ -103,9 +103,14 @@ def solve(
     return out
 
 
-def relative_errors(errors: dict[str, float], ref: dict[str, float]) -> dict[str, float]:
-    """``errors`` divided by the exact norms ``ref`` (kept absolute where a norm is 0)."""
-    return {k: errors[k] / ref[k] if ref[k] > 0 else errors[k] for k in norms.KEYS}
+def relative_errors(
+    errors: dict[str, float], ref: dict[str, float], keys: tuple[str, ...] = norms.KEYS
+) -> dict[str, float]:
+    """``errors`` divided by the exact norms ``ref`` (kept absolute where a norm is 0).
+
+    ``keys``: the quantities to divide (the norms of ``verification.norms`` unless given).
+    """
+    return {k: errors[k] / ref[k] if ref[k] > 0 else errors[k] for k in keys}
 
 
 def _nodes(problem: Problem, nr: int, nz: int, distort) -> NDArray:

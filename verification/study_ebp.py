@@ -83,19 +83,24 @@ def _axis_top_vz(snap) -> float:
     return float(snap.point_data["velocity"][top, 2])
 
 
-def _run(scene_file: str, method: str, overrides: dict, label: str):
+def run_method(
+    scene_file: str, method: str, overrides: dict, label: str, *, update: str | None = "midpoint"
+):
+    """Run ``scene_file`` with ``method`` and ``overrides``: (scene, stepper, result, wall [s]).
+
+    ``update``: the position update forced on every method (None keeps the scene's).
+    """
     base = load_scene(SCENES / scene_file)
     solver, extra = solver_for(method, base)
-    scene = base.with_overrides(
-        {**overrides, "time.position_update": "midpoint", "output.vtk": False, **extra}
-    )
+    forced = {} if update is None else {"time.position_update": update}
+    scene = base.with_overrides({**overrides, **forced, "output.vtk": False, **extra})
     tic = time.perf_counter()
     stepper = _FirstSnapshot(make_stepper(scene, solver))
     result = run_scene(scene, stepper, None, progress=False)
     wall = time.perf_counter() - tic
     rec = result.records[-1] if result.records else {}
     print(
-        f"  ebp {label} {method:14s} {result.status} h_axis={rec.get('h_axis', float('nan')):.4e} "
+        f"  {label} {method:14s} {result.status} h_axis={rec.get('h_axis', float('nan')):.4e} "
         f"{wall:.1f} s",
         file=sys.stderr,
         flush=True,
@@ -113,11 +118,11 @@ def film_run(method: str, nodes: int, steps: int, dt: float, *, fresh: bool = Fa
 
 @cache
 def _film_run(method: str, nodes: int, steps: int, dt: float) -> dict:
-    scene, stepper, result, wall = _run(
+    scene, stepper, result, wall = run_method(
         "flat_film.toml",
         method,
         {"geometry.nodes": nodes, "time.steps": steps, "time.dt": dt},
-        f"flat_film nodes={nodes}",
+        f"ebp flat_film nodes={nodes}",
     )
     f, h0 = scene.fluid, scene.geometry.height
     out = {"status": result.status, "reason": result.reason, "wall_s": wall, "nodes": nodes}
@@ -162,11 +167,11 @@ def _drop_run(method: str, ratio: float, nodes: int, steps: int) -> dict:
         H, density=f.density, omega=f.omega, viscosity=f.viscosity
     )
     dt = DROP_FRACTION * t_cross / steps
-    scene, _, result, wall = _run(
+    scene, _, result, wall = run_method(
         "newtonian_drop.toml",
         method,
         {"geometry.height": H, "geometry.nodes": nodes, "time.steps": steps, "time.dt": dt},
-        f"drop H/w={ratio:g} nodes={nodes}",
+        f"ebp drop H/w={ratio:g} nodes={nodes}",
     )
     out = {"status": result.status, "reason": result.reason, "wall_s": wall, "t_cross": t_cross}
     if result.status != "ok":

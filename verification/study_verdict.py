@@ -10,7 +10,10 @@ P2–P1 with remeshing, one code path (the solver registry) for all:
 - ``flat_film``: |h_axis/h_EBP − 1| at t_end (the EBP solution is exact for this film);
 - ``drop``: the thin Gaussian drop's centre height against a reference from the finest runs of
   two different methods, NEM and PFEM P2–P1; where they do not agree to < 1e-4 relative, no
-  verdict is drawn for the drop.
+  verdict is drawn for the drop;
+- ``spin``: the paper drop of ``scenes/paper_drop_60s.toml`` spun (``verification.spin_problem``),
+  the largest relative error of h_axis and of the front radius at the sampling times, against a
+  reference from the finest runs of NEM and PFEM P2–P1 under the same < 1e-4 rule.
 
 Every point is run once untimed (compilation, caches), then ``REPEATS`` times, the methods in
 turn so that a load change on the shared machine hits them all; its time is the median, its
@@ -34,13 +37,14 @@ from nem.driver import run as run_scene
 from nem.registry import make_stepper
 from nem.scene import load_scene
 from verification import methods
+from verification import spin_problem as spin
 from verification import study_convergence as conv
 from verification import study_ebp as ebp
 from verification.report import REPO
 from verification.study_distortion.drop_nodes import METHODS as CLOUD_METHODS
 from verification.study_distortion.drop_nodes import errors_on_nodes
 from verification.study_distortion.paper_drop import _Recorder
-from verification.verdict import Point, references_agree, verdict
+from verification.verdict import Point, reference, verdict
 
 METHODS = ("nem", "fem_p2p1", "pfem_p2p1", "pfem_mini", "fem_p2p1_remesh")
 LEVELS = (1e-3, 1e-4)
@@ -53,6 +57,14 @@ GROWTH_STEP = 30  # the seed's 30 steps of the paper drop
 
 
 STATIONARY_METHODS = ("nem", "fem_p2p1")  # the stationary solve has no cloud to follow
+#: The spin (``verification.spin_problem``) in the full run: the first 10 s of the 60 s spin,
+#: sampled at 2, 5 and 10 s, on the ladder SPIN_NODES against SPIN_REF_NODES. The whole 60 s at
+#: 10, 30 and 60 s costs several times as much per run (the adaptive steps are spread evenly
+#: over the spin), more than the verify's budget for this study (docs/verdict.md).
+SPIN_NODES = (150, 300)
+SPIN_END = 10.0
+SPIN_TIMES = (2.0, 5.0, 10.0)
+SPIN_REF_NODES = 600
 
 
 def settings(quick: bool) -> dict:
@@ -63,21 +75,29 @@ def settings(quick: bool) -> dict:
             "drop": ((150, 300), 5),
             "ref_nodes": 800,
             "stationary": (4, 8),
+            "spin": ((100, 150), 1.0, (0.25, 0.5, 1.0)),
+            "spin_ref_nodes": 300,
         }
     return {
         "film": ((240, 480), 32, 0.00625),
         "drop": ((200, 400, 800), 10),
         "ref_nodes": 2400,
         "stationary": (4, 8, 16, 32),
+        "spin": (SPIN_NODES, SPIN_END, SPIN_TIMES),
+        "spin_ref_nodes": SPIN_REF_NODES,
     }
 
 
-def _timed(runs: dict, errors) -> dict[str, list[Point]]:
-    """Repeat every (method, size) run; ``errors(method, run) -> error``."""
+def _timed(runs: dict, errors, *, warm: bool = True, last: dict | None = None):
+    """Repeat every (method, size) run; ``errors(method, run) -> error``.
+
+    ``warm``: first run each method's smallest size untimed (compilation, caches); ``last``
+    receives the last run of every key.
+    """
     walls: dict = {key: [] for key in runs}
-    last: dict = {}
+    last = {} if last is None else last
     for key, call in runs.items():  # untimed warm-up of each method's smallest size
-        if key[1] == min(k[1] for k in runs if k[0] == key[0]):
+        if warm and key[1] == min(k[1] for k in runs if k[0] == key[0]):
             call()
     for _ in range(REPEATS):
         for key, call in runs.items():
@@ -114,8 +134,8 @@ def _drop(quick: bool) -> tuple[dict[str, list[Point]], dict]:
     ref_nodes = settings(quick)["ref_nodes"]
     refs = {m: ebp.drop_run(m, DROP_RATIO, ref_nodes, steps) for m in REFERENCE}
     values = {m: r["h_axis"] if r["status"] == "ok" else float("nan") for m, r in refs.items()}
-    agree, diff = references_agree(values, REF_TOL)
-    h_ref = float(np.mean(list(values.values())))
+    ref = reference({m: {"h_axis": v} for m, v in values.items()}, REF_TOL)
+    agree, diff, h_ref = ref["agree"], ref["largest_diff"], ref["ref"]["h_axis"]
     runs = {
         (m, n): (lambda m=m, n=n: ebp.drop_run(m, DROP_RATIO, n, steps, fresh=True))
         for m in METHODS
@@ -123,6 +143,63 @@ def _drop(quick: bool) -> tuple[dict[str, list[Point]], dict]:
     }
     pts = _timed(runs, lambda m, r: abs(r["h_axis"] / h_ref - 1.0))
     return pts, {"values": values, "agree": agree, "diff": diff, "h_ref": h_ref}
+
+
+def _spin(quick: bool) -> tuple[dict[str, list[Point]], dict, dict]:
+    """The spin's points, its reference (``verdict.reference``) and the last run of each key."""
+    nodes, end, times = settings(quick)["spin"]
+    ref_nodes = settings(quick)["spin_ref_nodes"]
+    refs = {m: spin.spin_run(m, ref_nodes, end, times) for m in REFERENCE}
+    ref = reference({m: r["values"] for m, r in refs.items()}, REF_TOL)
+    ref["runs"] = refs
+    runs = {
+        (m, n): (lambda m=m, n=n: spin.spin_run(m, n, end, times, fresh=True))
+        for m in METHODS
+        for n in nodes
+    }
+    last: dict = {}
+    # no warm-up: the film and drop runs of this study have compiled and cached every method
+    pts = _timed(runs, lambda m, r: spin.spin_error(r["values"], ref["ref"]), warm=False, last=last)
+    return pts, ref, last
+
+
+def _spin_report(report, quick: bool, ref: dict, last: dict) -> None:
+    """The spin's reference sentence and its per-run table (each quantity's error)."""
+    nodes, end, times = settings(quick)["spin"]
+    report.figure("verdict.spin.reference_diff", ref["largest_diff"])
+    report.figure("verdict.spin.reference_agree", ref["agree"])
+    desc = "; ".join(
+        f"{m} ({r['n_nodes']} nodes) {r['status']}, {r['wall_s']:.1f} s"
+        + (f" ({r['reason']})" if r["reason"] else "")
+        for m, r in ref["runs"].items()
+    )
+    worst = max(ref["diff"], key=lambda k: ref["diff"][k] if np.isfinite(ref["diff"][k]) else 1e300)
+    report.text(
+        f"Spin: `scenes/{spin.SCENE}` (N_p = 7, adaptive steps, AB2, the volume correction) to "
+        f"{end:g} s, nodes ≈ {list(nodes)}, errors of h_axis and of the front radius at "
+        f"{', '.join(f'{t:g}' for t in times)} s (a point's error is the largest of them); "
+        f"reference on ≈ {settings(quick)['spin_ref_nodes']} nodes: {desc}. The two differ by up "
+        f"to {ref['largest_diff']:.1e} ({worst}) "
+        + (
+            f"< {REF_TOL:g}: the reference is their mean."
+            if ref["agree"]
+            else f"≥ {REF_TOL:g} or a run failed (nan): no verdict is drawn for the spin; the "
+            "errors below are against their mean and say how far apart the methods are, not "
+            "which is right."
+        )
+    )
+    keys = spin.quantities(times)
+    rows = []
+    for (m, n), r in last.items():
+        err = spin.spin_errors(r["values"], ref["ref"])
+        report.figure(f"verdict.spin.{m}.n{n}.error", spin.spin_error(r["values"], ref["ref"]))
+        report.figure(f"verdict.spin.{m}.n{n}.volume_drift", r["volume_drift"])
+        report.figure(f"verdict.spin.{m}.n{n}.status", r["status"])
+        rows.append(
+            [m, r["n_nodes"], *(err[k] for k in keys), r["volume_drift"], r["t"],
+             r["status"] + (f" ({r['reason']})" if r["reason"] else "")]
+        )  # fmt: skip
+    report.table(["method", "nodes", *keys, "volume drift", "reached t [s]", "status"], rows)
 
 
 def _growth(quick: bool) -> dict[str, dict[str, float]]:
@@ -212,10 +289,13 @@ def run(report) -> None:
         )
         + f" {REPEATS} timed repeats per point."
     )
+    spin_pts, spin_ref, spin_last = _spin(report.quick)
+    _spin_report(report, report.quick, spin_ref, spin_last)
     stationary = _stationary(report.quick)
     lines = _table(report, f"{STATIONARY}_stationary", stationary, True)
     lines += _table(report, "flat_film", film, True)
     lines += _table(report, "drop", drop, ref["agree"])
+    lines += _table(report, "spin", spin_pts, spin_ref["agree"])
     report.text("Verdict:\n" + "\n".join(lines))
     growth = _growth(report.quick)
     for m, g in growth.items():

@@ -83,3 +83,24 @@ def references_agree(values: dict[str, float], tol: float = 1e-4) -> tuple[bool,
         raise ValueError(f"give two reference values, not {len(ok)}: {values}")
     diff = abs(ok[0] / ok[1] - 1.0)
     return diff < tol, diff
+
+
+def reference(values: dict[str, dict[str, float]], tol: float = 1e-4) -> dict:
+    """A problem's reference from the finest runs of two methods, quantity by quantity.
+
+    ``values``: method -> {quantity: value}, the same quantities for both methods. Each
+    quantity's two values must agree to ``tol`` (``references_agree``); the reference is their
+    mean. Returns ``{"ref": {q: mean}, "diff": {q: relative difference}, "largest_diff"
+    (nan if any quantity has no two finite values), "agree": every quantity agrees}``.
+    """
+    if len(values) != 2:
+        raise ValueError(f"give the runs of two methods, not {len(values)}: {sorted(values)}")
+    keys = tuple(next(iter(values.values())))
+    ref, diff, agree = {}, {}, True
+    for k in keys:
+        per = {m: float(v[k]) for m, v in values.items()}
+        ok, diff[k] = references_agree(per, tol)
+        agree = agree and ok
+        ref[k] = float(np.mean(list(per.values())))
+    largest = max(diff.values()) if all(np.isfinite(d) for d in diff.values()) else float("nan")
+    return {"ref": ref, "diff": diff, "largest_diff": largest, "agree": agree}
