@@ -56,6 +56,14 @@ def test_bad_sampling_times_are_refused(times):
         spin.spin_run("nem", 60, 2.0, times)
 
 
+@pytest.mark.parametrize("quick", [True, False])
+def test_the_studys_sampling_times_are_sampleable(quick):
+    from verification.study_verdict import settings
+
+    _, end, times = settings(quick)["spin"]
+    assert spin._sampleable(times, end)
+
+
 def test_the_reference_agrees_only_when_every_quantity_does():
     same = reference({"nem": {"a": 1.0, "b": 2.0}, "pfem": {"a": 1.0 + 5e-5, "b": 2.0}})
     assert same["agree"] and same["ref"]["a"] == pytest.approx(1.0 + 2.5e-5)

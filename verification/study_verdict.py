@@ -58,12 +58,12 @@ GROWTH_STEP = 30  # the seed's 30 steps of the paper drop
 
 STATIONARY_METHODS = ("nem", "fem_p2p1")  # the stationary solve has no cloud to follow
 #: The spin (``verification.spin_problem``) in the full run: the first 10 s of the 60 s spin,
-#: sampled at 2, 5 and 10 s, on the ladder SPIN_NODES against SPIN_REF_NODES. The whole 60 s at
-#: 10, 30 and 60 s costs several times as much per run (the adaptive steps are spread evenly
+#: sampled at 2.5, 5 and 10 s, on the ladder SPIN_NODES against SPIN_REF_NODES. The whole 60 s
+#: at 10, 30 and 60 s costs several times as much per run (the adaptive steps are spread evenly
 #: over the spin), more than the verify's budget for this study (docs/verdict.md).
 SPIN_NODES = (150, 300)
 SPIN_END = 10.0
-SPIN_TIMES = (2.0, 5.0, 10.0)
+SPIN_TIMES = (2.5, 5.0, 10.0)
 SPIN_REF_NODES = 600
 
 
