@@ -58,9 +58,7 @@ def test_bad_sampling_times_are_refused(times):
 
 @pytest.mark.parametrize("quick", [True, False])
 def test_the_studys_sampling_times_are_sampleable(quick):
-    from verification.study_verdict import settings
-
-    _, end, times = settings(quick)["spin"]
+    _, end, times, _ = spin.settings(quick)
     assert spin._sampleable(times, end)
 
 
@@ -99,3 +97,19 @@ def test_the_spin_reaches_the_verdict_table_as_no_verdict_when_references_differ
     lines = _table(rep, "spin", pts, draw=False)
     assert all("no verdict" in line for line in lines) and len(lines) == len(LEVELS)
     assert all(rep.figures[f"verdict.spin.{lv:g}.first"] is None for lv in LEVELS)
+
+
+def test_the_verdicts_first_spin_repeat_is_the_shared_run_and_the_others_fresh(monkeypatch):
+    from verification import study_verdict
+
+    fresh = []
+    monkeypatch.setattr(spin, "spin_run", lambda *a, fresh: fresh_calls(fresh))
+
+    def fresh_calls(flag):
+        fresh.append(flag)
+        return {}
+
+    call = study_verdict._first_shared("nem", 60, 1.0, (1.0,))
+    for _ in range(3):
+        call()
+    assert fresh == [False, True, True]

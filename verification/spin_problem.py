@@ -21,10 +21,32 @@ import numpy as np
 
 from verification import study_ebp as ebp
 from verification.methods import relative_errors
+from verification.verdict import reference
 
 SCENE = "paper_drop_60s.toml"
+#: the two different methods whose finest runs make the reference
+REFERENCE = ("nem", "pfem_p2p1")
+#: (node ladder, end [s], sampling times [s], reference nodes). Full: the first 10 s of the 60 s
+#: spin, sampled at 2.5, 5 and 10 s; the whole 60 s at 10, 30 and 60 s costs several times as
+#: much per run (the adaptive steps are spread evenly over the spin), more than the verify's
+#: budget (docs/verdict.md). Quick: the plumbing, to 1 s.
+FULL = ((150, 300), 10.0, (2.5, 5.0, 10.0), 600)
+QUICK = ((100, 150), 1.0, (0.25, 0.5, 1.0), 300)
 #: a sampled time lands on a record when they differ by less than this fraction of it
 SAME_TIME = 1e-9
+
+
+def settings(quick: bool) -> tuple[tuple[int, ...], float, tuple[float, ...], int]:
+    """(node ladder, end [s], sampling times [s], reference nodes) of the studies' spin."""
+    return QUICK if quick else FULL
+
+
+def reference_runs(quick: bool, tol: float = 1e-4) -> dict:
+    """The spin's reference (``verification.verdict.reference``) from the ``REFERENCE`` methods'
+    runs on the reference nodes; the runs themselves under ``"runs"``."""
+    _, end, times, ref_nodes = settings(quick)
+    runs = {m: spin_run(m, ref_nodes, end, times) for m in REFERENCE}
+    return {**reference({m: r["values"] for m, r in runs.items()}, tol), "runs": runs}
 
 
 def quantities(times: tuple[float, ...]) -> tuple[str, ...]:

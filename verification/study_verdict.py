@@ -19,6 +19,8 @@ Every point is run once untimed (compilation, caches), then ``REPEATS`` times, t
 turn so that a load change on the shared machine hits them all; its time is the median, its
 spread max/min of the repeats. The verdict logic (first to reach, ratio to NEM, tie when the
 ratio lies inside the spread) is ``verification.verdict``, tested in tests/test_verdict.py.
+The spin has no warm-up (the film and drop runs before it have compiled and cached every method)
+and its first repeat is the work–precision study's run when that study ran in this process.
 
 The seed's claim, "mesh distortion does not affect the accuracy": the NEM paper drop
 (``scenes/paper_drop.toml``) is run to step 30 and its node sets at steps 0 and 30 become the
@@ -57,14 +59,6 @@ GROWTH_STEP = 30  # the seed's 30 steps of the paper drop
 
 
 STATIONARY_METHODS = ("nem", "fem_p2p1")  # the stationary solve has no cloud to follow
-#: The spin (``verification.spin_problem``) in the full run: the first 10 s of the 60 s spin,
-#: sampled at 2.5, 5 and 10 s, on the ladder SPIN_NODES against SPIN_REF_NODES. The whole 60 s
-#: at 10, 30 and 60 s costs several times as much per run (the adaptive steps are spread evenly
-#: over the spin), more than the verify's budget for this study (docs/verdict.md).
-SPIN_NODES = (150, 300)
-SPIN_END = 10.0
-SPIN_TIMES = (2.5, 5.0, 10.0)
-SPIN_REF_NODES = 600
 
 
 def settings(quick: bool) -> dict:
@@ -75,16 +69,12 @@ def settings(quick: bool) -> dict:
             "drop": ((150, 300), 5),
             "ref_nodes": 800,
             "stationary": (4, 8),
-            "spin": ((100, 150), 1.0, (0.25, 0.5, 1.0)),
-            "spin_ref_nodes": 300,
         }
     return {
         "film": ((240, 480), 32, 0.00625),
         "drop": ((200, 400, 800), 10),
         "ref_nodes": 2400,
         "stationary": (4, 8, 16, 32),
-        "spin": (SPIN_NODES, SPIN_END, SPIN_TIMES),
-        "spin_ref_nodes": SPIN_REF_NODES,
     }
 
 
@@ -147,25 +137,30 @@ def _drop(quick: bool) -> tuple[dict[str, list[Point]], dict]:
 
 def _spin(quick: bool) -> tuple[dict[str, list[Point]], dict, dict]:
     """The spin's points, its reference (``verdict.reference``) and the last run of each key."""
-    nodes, end, times = settings(quick)["spin"]
-    ref_nodes = settings(quick)["spin_ref_nodes"]
-    refs = {m: spin.spin_run(m, ref_nodes, end, times) for m in REFERENCE}
-    ref = reference({m: r["values"] for m, r in refs.items()}, REF_TOL)
-    ref["runs"] = refs
-    runs = {
-        (m, n): (lambda m=m, n=n: spin.spin_run(m, n, end, times, fresh=True))
-        for m in METHODS
-        for n in nodes
-    }
+    nodes, end, times, _ = spin.settings(quick)
+    ref = spin.reference_runs(quick, REF_TOL)
+    runs = {(m, n): _first_shared(m, n, end, times) for m in METHODS for n in nodes}
     last: dict = {}
     # no warm-up: the film and drop runs of this study have compiled and cached every method
     pts = _timed(runs, lambda m, r: spin.spin_error(r["values"], ref["ref"]), warm=False, last=last)
     return pts, ref, last
 
 
+def _first_shared(method: str, nodes: int, end: float, times: tuple[float, ...]):
+    """A call that reuses this process's spin run the first time (work–precision's, when it ran
+    in this process: its wall time is one of the repeats) and runs afresh after."""
+    calls = []
+
+    def call() -> dict:
+        calls.append(None)
+        return spin.spin_run(method, nodes, end, times, fresh=len(calls) > 1)
+
+    return call
+
+
 def _spin_report(report, quick: bool, ref: dict, last: dict) -> None:
     """The spin's reference sentence and its per-run table (each quantity's error)."""
-    nodes, end, times = settings(quick)["spin"]
+    nodes, end, times, ref_nodes = spin.settings(quick)
     report.figure("verdict.spin.reference_diff", ref["largest_diff"])
     report.figure("verdict.spin.reference_agree", ref["agree"])
     desc = "; ".join(
@@ -178,7 +173,7 @@ def _spin_report(report, quick: bool, ref: dict, last: dict) -> None:
         f"Spin: `scenes/{spin.SCENE}` (N_p = 7, adaptive steps, AB2, the volume correction) to "
         f"{end:g} s, nodes ≈ {list(nodes)}, errors of h_axis and of the front radius at "
         f"{', '.join(f'{t:g}' for t in times)} s (a point's error is the largest of them); "
-        f"reference on ≈ {settings(quick)['spin_ref_nodes']} nodes: {desc}. The two differ by up "
+        f"reference on ≈ {ref_nodes} nodes: {desc}. The two differ by up "
         f"to {ref['largest_diff']:.1e} ({worst}) "
         + (
             f"< {REF_TOL:g}: the reference is their mean."

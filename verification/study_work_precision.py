@@ -11,7 +11,12 @@ in the same process are reused, not repeated):
   the wall time of the whole run;
 - ``drop``: a thin Gaussian drop (H/w = 0.1, to half the EBP crossing time), the centre height
   against a reference run of FEM P2–P1 on a finer mesh with the same Δt (the EBP characteristic
-  itself is off by the lubrication gap, study 3, larger than the target).
+  itself is off by the lubrication gap, study 3, larger than the target);
+- ``spin``: the paper drop of ``scenes/paper_drop_60s.toml`` spun (``verification.spin_problem``,
+  the same runs as the verdict study's), the largest relative error of h_axis and of the front
+  radius at the sampling times against the mean of NEM's and PFEM P2–P1's runs on a finer cloud,
+  by NEM and the finite elements that follow the process (PFEM, ALE with remeshing) and ALE
+  P2–P1 without remeshing.
 
 ``time_to_1e-3`` is the smallest measured wall time of a run whose error is below 1e-3 (None if no
 run of the method got there): measured points only, no interpolation.
@@ -23,6 +28,7 @@ import sys
 
 import numpy as np
 
+from verification import spin_problem as spin
 from verification import study_convergence as conv
 from verification import study_ebp as ebp
 from verification.methods import METHODS
@@ -31,6 +37,8 @@ TARGET = 1e-3
 #: Study 4's problem of the stationary work–precision points.
 STATIONARY = "manufactured"
 DROP_RATIO = 0.1
+#: the spin's methods: NEM, ALE P2–P1 and the finite elements that follow the process
+SPIN_METHODS = ("nem", "fem_p2p1", "pfem_p2p1", "pfem_mini", "fem_p2p1_remesh")
 
 
 def _drop_settings(quick: bool):
@@ -66,6 +74,16 @@ def _points(quick: bool) -> dict[str, dict[str, list[tuple[float, float]]]]:
         pts["drop"][m] = [(c["wall_s"], abs(c["h_axis"] / h_ref - 1.0)) for c in runs]
         fails[m] = [f"{n}: {c['reason']}" for n, c in zip(dnodes, runs, strict=True) if c["reason"]]
     pts["_drop_ref"] = {"h": h_ref, "runs": refs, "fails": fails}
+    snodes, send, stimes, _ = spin.settings(quick)
+    sref = spin.reference_runs(quick)
+    pts["spin"], sref["fails"] = {}, {}
+    for m in SPIN_METHODS:
+        runs = [spin.spin_run(m, n, send, stimes) for n in snodes]
+        pts["spin"][m] = [(c["wall_s"], spin.spin_error(c["values"], sref["ref"])) for c in runs]
+        sref["fails"][m] = [
+            f"{n}: {c['reason']}" for n, c in zip(snodes, runs, strict=True) if c["reason"]
+        ]
+    pts["_spin_ref"] = sref
     return pts
 
 
@@ -98,6 +116,7 @@ def run(report) -> None:
 
     pts = _points(report.quick)
     ref = pts.pop("_drop_ref")
+    sref = pts.pop("_spin_ref")
     dnodes, dsteps, ref_nodes, _ = _drop_settings(report.quick)
     report.section("Work–precision (study 7)")
     report.text(__doc__.split("\n\n", 1)[1])
@@ -128,6 +147,26 @@ def run(report) -> None:
     failed = [f"{m} ({'; '.join(f)})" for m, f in ref["fails"].items() if f]
     if failed:
         report.text("Drop runs that failed (no error point): " + ", ".join(failed) + ".")
+    snodes, send, stimes, sref_nodes = spin.settings(report.quick)
+    report.figure("work_precision.spin.reference_spread", sref["largest_diff"])
+    sfailed = [f"{m} ({'; '.join(f)})" for m, f in sref["fails"].items() if f]
+    report.text(
+        f"Spin: to {send:g} s, nodes ≈ {list(snodes)}, sampled at "
+        f"{', '.join(f'{t:g}' for t in stimes)} s; reference: the mean of "
+        + " and ".join(f"{m} ({r['status']})" for m, r in sref["runs"].items())
+        + f" on ≈ {sref_nodes} nodes, which differ by up to {sref['largest_diff']:.1e}"
+        + (
+            f", below the target {TARGET:g}."
+            if sref["largest_diff"] < TARGET
+            else f", not below the target {TARGET:g} (or a run failed): a 'reached {TARGET:g}' "
+            "on the spin is within the reference uncertainty."
+        )
+        + (
+            " Spin runs that failed (no error point): " + ", ".join(sfailed) + "."
+            if sfailed
+            else ""
+        )
+    )
     film_nodes, film_steps, film_dt = ebp.film_settings(report.quick)
     p2 = ebp.film_run("fem_p2p1", film_nodes[-1], film_steps, film_dt)
     floor = p2["rel_error"] if p2["rate_error"] < 0.1 * p2["rel_error"] else None
@@ -137,9 +176,17 @@ def run(report) -> None:
         for m, p in per_method.items():
             t = time_to(p)
             report.figure(f"work_precision.{prob}.{m}.time_to_1e-3", t)
-            report.figure(f"work_precision.{prob}.{m}.best_error", min(e for _, e in p))
+            report.figure(
+                f"work_precision.{prob}.{m}.best_error",
+                min((e for _, e in p if np.isfinite(e)), default=np.nan),
+            )
             rows.append(
-                [m, min(e for _, e in p), sum(w for w, _ in p), "never" if t is None else t]
+                [
+                    m,
+                    min((e for _, e in p if np.isfinite(e)), default=np.nan),
+                    sum(w for w, _ in p),
+                    "never" if t is None else t,
+                ]
             )
             if t is not None:
                 best.append((t, m))
