@@ -90,6 +90,22 @@ def test_is_the_capillary_bound_half_the_explicit_limit():
     assert capillary_bound(lengths, eta=2.0, gamma=0.0) == np.inf
 
 
+#: the impact scene's drop at rest (no fall, no gravity) with surface tension, adaptive steps
+AT_REST = {
+    "fluid.surface_tension": 0.05,
+    "fluid.gravity": 0.0,
+    "fluid.viscosity": 1.0,
+    "geometry.gap": 1e-3,
+    "geometry.nodes": 250,
+    "initial.velocity_z": 0.0,
+    "time.steps": None,
+    "time.end": 4e-3,
+    "time.dt": 1e-2,
+    "time.adaptive": True,
+    "output.vtk": False,
+}
+
+
 def test_does_the_adaptive_fem_step_take_the_capillary_bound():
     """A drop at rest moves slowly: the capillary bound is the smallest, and every step keeps
     it (Δt γ / (η ℓ_min) <= CAPILLARY_PER_STEP)."""
@@ -97,21 +113,8 @@ def test_does_the_adaptive_fem_step_take_the_capillary_bound():
     from nem.api import run
     from nem.solver.timestep import CAPILLARY_PER_STEP
 
-    radius, gamma, eta = 1e-3, 0.05, 1.0
-    over = {
-        "fluid.surface_tension": gamma,
-        "fluid.gravity": 0.0,
-        "fluid.viscosity": eta,
-        "geometry.gap": radius,
-        "geometry.nodes": 250,
-        "initial.velocity_z": 0.0,
-        "time.steps": None,
-        "time.end": 4e-3,
-        "time.dt": 1e-2,
-        "time.adaptive": True,
-        "output.vtk": False,
-    }
-    scene = load_scene(IMPACT).with_overrides(over)
+    gamma, eta = AT_REST["fluid.surface_tension"], AT_REST["fluid.viscosity"]
+    scene = load_scene(IMPACT).with_overrides(AT_REST)
     result = run(scene, "fem-mini")
     assert result.status == "ok", result.reason
     criteria = list(result.records["dt_criterion"])
@@ -127,20 +130,7 @@ def test_does_the_adaptive_nem_step_take_the_capillary_bound():
     """The same drop at rest with NEM: the cloud stepper's step is the capillary bound too."""
     from nem.api import run
 
-    over = {
-        "fluid.surface_tension": 0.05,
-        "fluid.gravity": 0.0,
-        "fluid.viscosity": 1.0,
-        "geometry.gap": 1e-3,
-        "geometry.nodes": 250,
-        "initial.velocity_z": 0.0,
-        "time.steps": None,
-        "time.end": 4e-3,
-        "time.dt": 1e-2,
-        "time.adaptive": True,
-        "output.vtk": False,
-    }
-    result = run(load_scene(IMPACT).with_overrides(over), "nem")
+    result = run(load_scene(IMPACT).with_overrides(AT_REST), "nem")
     assert result.status == "ok", result.reason
     criteria = list(result.records["dt_criterion"])
     assert criteria[0] == "start" and set(criteria[1:-1]) == {"capillary"}, criteria
