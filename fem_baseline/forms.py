@@ -33,6 +33,7 @@ __all__ = [
     "viscous",
     "viscous_matrix",
     "divergence",
+    "divergence_matrix",
     "body_force",
     "traction",
     "pressure_jump",
@@ -94,15 +95,45 @@ def viscous_matrix(vb: CellBasis, C: NDArray[np.float64]) -> sp.csr_matrix:
     ``C`` is ``constitutive.viscosity_matrix`` at the quadrature points, components first,
     shape (4, 4, nel, nqp) (or (4, 4, 1, 1) where it is uniform). The strain vectors c of the
     local basis functions are formed once per assembly, not once per pair of them as scikit-fem
-    evaluates a form: the same integral (tests/test_fem_stokes.py compares the two).
+    evaluates a form, and each element's matrix is one product over its (point, component)
+    axis: the same integral (tests/test_fem_stokes.py compares the two).
     """
     x = np.asarray(vb.global_coordinates())
     c = np.stack([strain_vector(phi[0], x) for phi in vb.basis])  # (nb, 4, nel, nqp)
-    local = np.einsum("ikeq,kleq,jleq,eq->ije", c, C, c, vb.dx * x[0], optimize=True)
-    dofs = vb.element_dofs  # (nb, nel)
-    rows = np.broadcast_to(dofs[:, None, :], local.shape)
-    cols = np.broadcast_to(dofs[None, :, :], local.shape)
-    return sp.csr_matrix((local.ravel(), (rows.ravel(), cols.ravel())), shape=(vb.N, vb.N))
+    nb, _, nel, nq = c.shape
+    ce = np.transpose(c, (2, 3, 0, 1))  # (nel, nqp, nb, 4)
+    Cw = np.transpose(C, (2, 3, 0, 1)) * (vb.dx * x[0])[:, :, None, None]  # (nel, nqp, 4, 4)
+    left = np.transpose(ce @ Cw, (0, 2, 1, 3)).reshape(nel, nb, nq * 4)
+    right = np.transpose(ce, (0, 1, 3, 2)).reshape(nel, nq * 4, nb)
+    return _element_matrices(
+        np.transpose(left @ right, (1, 2, 0)), vb.element_dofs, vb.element_dofs, vb.N, vb.N
+    )
+
+
+def divergence_matrix(vb: CellBasis, pb: CellBasis) -> sp.csr_matrix:
+    """The ``divergence`` form's matrix ∫ q div(u) r dΩ, shape (pb.N, vb.N), in one contraction.
+
+    div u = ∂u_r/∂r + u_r/r + ∂u_z/∂z of each local velocity basis function is formed once per
+    assembly (scikit-fem evaluates the form's full strain rate once per pair of basis
+    functions): the same integral (tests/test_fem_stokes.py compares the two).
+    """
+    x = np.asarray(vb.global_coordinates())
+    div = np.stack(
+        [phi[0].grad[0][0] + phi[0].value[0] / x[0] + phi[0].grad[1][1] for phi in vb.basis]
+    )
+    q = np.stack([np.asarray(psi[0]) for psi in pb.basis])  # (np, nel, nqp)
+    local = np.einsum("ieq,jeq,eq->ije", q, div, vb.dx * x[0])
+    return _element_matrices(local, pb.element_dofs, vb.element_dofs, pb.N, vb.N)
+
+
+def _element_matrices(
+    local: NDArray, rows: NDArray, cols: NDArray, m: int, n: int
+) -> sp.csr_matrix:
+    """Sum the element matrices ``local`` (i, j, nel) into an (m, n) matrix at the element DOFs
+    ``rows`` (i, nel) and ``cols`` (j, nel)."""
+    r = np.broadcast_to(rows[:, None, :], local.shape)
+    c = np.broadcast_to(cols[None, :, :], local.shape)
+    return sp.csr_matrix((local.ravel(), (r.ravel(), c.ravel())), shape=(m, n))
 
 
 @BilinearForm

@@ -21,6 +21,11 @@ and linear-solver layer): ``pfem-p2p1`` (Taylor–Hood) or ``pfem-mini`` (P1 + b
   it, so with P2–P1 the cloud layer restores the volume after every move
   (``time.volume_correction``, on whatever the scene says). MINI's bubbles vanish on the edges:
   its move carries the discrete flux, as NEM's does.
+- Linear solves: ``solver.linear = "auto"`` takes the direct path up to
+  ``PFEM_KRYLOV_UNKNOWNS`` unknowns, not the shared layer's ``AUTO_KRYLOV_UNKNOWNS``: the
+  α-shape triangles of a spun film are slivers on which the AMG-preconditioned GMRES needs
+  hundreds of iterations (or falls back to direct), so SuperLU stays the faster path far
+  beyond the crossover measured on quality meshes (docs/pfem-speed.md).
 - Nodal velocity gradient: the lumped L² projection of the element gradients onto P1
   (``StokesSolution.velocity_gradient_at_vertices``), exact for a linear gradient (a quadratic
   velocity) where an area-weighted mean of element gradients is not.
@@ -45,17 +50,20 @@ from fem_baseline.pairs import Pair, get_pair
 from fem_baseline.quality import mesh_quality
 from fem_baseline.stokes import StokesSolution, solve_stokes
 from nem.errors import BlowUp
-from nem.linalg import LINEAR_RECORD
+from nem.linalg import LINEAR_RECORD, LinearSolver
 from nem.physics import kinematics
 from nem.scene import Scene
 from nem.solver.cloud_stepper import CloudStepper
 from nem.solver.discretisation import CloudProblem, InertiaStep
 from nem.solver.inertia import bdf_coefficients
 
-__all__ = ["PFEM_PAIRS", "PfemDiscretisation", "PfemStepper", "cloud_mesh"]
+__all__ = ["PFEM_KRYLOV_UNKNOWNS", "PFEM_PAIRS", "PfemDiscretisation", "PfemStepper", "cloud_mesh"]
 
 #: PFEM solver name -> element pair (``fem_baseline.pairs``).
 PFEM_PAIRS: dict[str, str] = {"pfem-p2p1": "fem-p2p1", "pfem-mini": "fem-mini"}
+#: ``auto`` takes the Krylov path from this many unknowns on, on the cloud's triangles (module
+#: doc; the direct and Krylov times of the 60 s spin's systems: docs/pfem-speed.md).
+PFEM_KRYLOV_UNKNOWNS = 64_000
 
 
 def cloud_mesh(
@@ -224,3 +232,4 @@ class PfemStepper(CloudStepper):
             raise ValueError(f"PFEM solver {solver!r} is not known: choose one of {PFEM_PAIRS}")
         scheme = PfemDiscretisation(PFEM_PAIRS[solver], scene.fem.penalty)
         super().__init__(scene, scheme, solver=solver, nodes=nodes)
+        self.linear = LinearSolver(scene.solver.linear, krylov_from=PFEM_KRYLOV_UNKNOWNS)

@@ -287,7 +287,7 @@ def solve_stokes(
     else:
         C = constitutive.viscosity_matrix(None, eta=eta, Np=0.0)[:, :, None, None]
     A = forms.viscous_matrix(vb, C)
-    B = -asm(forms.divergence, vb, pb)
+    B = -forms.divergence_matrix(vb, pb)
     f = np.zeros(vb.N)
     if inertia is not None:
         matrix, load = inertia(vb)

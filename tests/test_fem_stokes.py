@@ -120,3 +120,19 @@ def test_is_the_one_contraction_viscous_matrix_the_viscous_form(pair, Np, closur
     form = asm(forms.viscous(ETA, Np, closure), vb, **kwargs).toarray()
     fast = forms.viscous_matrix(vb, C).toarray()
     assert np.abs(fast - form).max() <= 1e-12 * np.abs(form).max()
+
+
+@pytest.mark.parametrize("pair", ["fem-p2p1", "fem-mini", "fem-p1p0"])
+def test_is_the_one_contraction_divergence_matrix_the_divergence_form(pair):
+    from skfem import Basis, asm
+
+    from fem_baseline import forms
+    from fem_baseline.pairs import get_pair
+
+    p = get_pair(pair)
+    vb = Basis(mesh_rectangle(R, H, 4, 3, "criss-cross"), p.velocity_element, intorder=p.intorder)
+    pb = vb.with_element(p.pressure)
+    form = asm(forms.divergence, vb, pb).toarray()
+    fast = forms.divergence_matrix(vb, pb).toarray()
+    assert fast.shape == (pb.N, vb.N)
+    assert np.abs(fast - form).max() <= 1e-12 * np.abs(form).max()

@@ -189,6 +189,10 @@ def test_does_auto_pick_each_path_at_its_size():
     assert auto.choose(la.AUTO_KRYLOV_UNKNOWNS) == "krylov"
     assert la.LinearSolver("direct").choose(10**9) == "direct"
     assert la.LinearSolver("krylov").choose(10) == "krylov"
+    moved = la.LinearSolver("auto", krylov_from=4 * la.AUTO_KRYLOV_UNKNOWNS)
+    assert moved.choose(4 * la.AUTO_KRYLOV_UNKNOWNS - 1) == "direct"
+    assert moved.choose(4 * la.AUTO_KRYLOV_UNKNOWNS) == "krylov"
+    assert la.LinearSolver("krylov", krylov_from=10**9).choose(10) == "krylov"
     system, rhs, rtol = _nem_system()
     assert system.size < la.AUTO_KRYLOV_UNKNOWNS
     assert auto.solve(system, rhs, rtol=rtol)[1]["linear_method"] == "direct"

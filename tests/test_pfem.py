@@ -40,6 +40,16 @@ def test_are_the_pfem_solvers_registered():
     assert all(make_stepper(scene, name).name == name for name in PAIRS)
 
 
+def test_does_pfem_auto_take_the_direct_path_up_to_its_own_crossover():
+    from fem_baseline.pfem import PFEM_KRYLOV_UNKNOWNS
+
+    scene = load_scene("scenes/flat_film.toml").with_overrides({"geometry.nodes": 60})
+    linear = PfemStepper(scene, solver="pfem-p2p1").linear
+    assert linear.method == scene.solver.linear == "auto"
+    assert linear.choose(PFEM_KRYLOV_UNKNOWNS - 1) == "direct"
+    assert linear.choose(PFEM_KRYLOV_UNKNOWNS) == "krylov"
+
+
 def _film_errors(solver: str, nodes: int, lateral: str) -> np.ndarray:
     """Relative velocity L² and H¹ errors of step 0 of the flat-film scene against EBP."""
     scene = load_scene("scenes/flat_film.toml").with_overrides(

@@ -19,10 +19,12 @@ Two paths behind one call, ``LinearSolver.solve``:
   cannot be certified.
 
 ``auto`` takes the Krylov path from ``AUTO_KRYLOV_UNKNOWNS`` unknowns on (the measured crossover
-of a cold solve, ``verification.bench_nem`` / ``bench_fem``). A ``LinearSolver`` kept across
-time steps starts GMRES from the last solution when the unknown count matches (else from zero)
-and reuses the AMG hierarchy while the velocity count matches and its iterations per decade of
-residual reduction stay within ``REUSE_FACTOR`` of those of the fresh hierarchy.
+of a cold solve, ``verification.bench_nem`` / ``bench_fem``), or from the crossover a caller
+gives (``krylov_from``: PFEM's sliver-laden α-shape meshes slow the AMG, ``fem_baseline.pfem``).
+A ``LinearSolver`` kept across time steps starts GMRES from the last solution when the unknown
+count matches (else from zero) and reuses the AMG hierarchy while the velocity count matches and
+its iterations per decade of residual reduction stay within ``REUSE_FACTOR`` of those of the
+fresh hierarchy.
 
 The Krylov tolerance is tied to the discretisation error (``krylov_tolerance``).
 
@@ -132,8 +134,10 @@ class LinearSolver:
     Parameters
     ----------
     method : str
-        ``"auto"`` (Krylov from ``AUTO_KRYLOV_UNKNOWNS`` unknowns on), ``"direct"`` or
-        ``"krylov"``; see ``LINEAR_METHODS``.
+        ``"auto"`` (Krylov from ``krylov_from`` unknowns on), ``"direct"`` or ``"krylov"``;
+        see ``LINEAR_METHODS``.
+    krylov_from : int, optional
+        Where ``auto`` takes the Krylov path; default ``AUTO_KRYLOV_UNKNOWNS``.
 
     State kept between solves: the last solution (GMRES starts from it when the unknown count
     matches, else from zero) and the AMG hierarchy of the velocity block (reused while the
@@ -143,13 +147,14 @@ class LinearSolver:
     high-frequency residual (``tests/test_linalg.py``, ``make bench``).
     """
 
-    def __init__(self, method: str = "auto"):
+    def __init__(self, method: str = "auto", *, krylov_from: int | None = None):
         if method not in LINEAR_METHODS:
             raise ValueError(
                 f"linear = {method!r} is not allowed: must be one of "
                 + ", ".join(repr(m) for m in LINEAR_METHODS)
             )
         self.method = method
+        self.krylov_from = krylov_from
         self._previous: NDArray | None = None
         self._amg: VelocityAMG | None = None
         self._fresh_rate: float | None = None
@@ -158,7 +163,8 @@ class LinearSolver:
         """The path ``auto`` (or the forced method) takes for ``size`` unknowns."""
         if self.method != "auto":
             return self.method
-        return "krylov" if size >= AUTO_KRYLOV_UNKNOWNS else "direct"
+        crossover = AUTO_KRYLOV_UNKNOWNS if self.krylov_from is None else self.krylov_from
+        return "krylov" if size >= crossover else "direct"
 
     def solve(self, system: SaddlePoint, rhs: NDArray, *, rtol: float) -> tuple[NDArray, dict]:
         """Solve ``system.matrix @ x = rhs``; returns x and the solve record.
