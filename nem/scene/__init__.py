@@ -98,7 +98,7 @@ Sections and fields (``*`` = required; defaults otherwise)
 ``[lubrication]``
     ``cells`` integer >= 20, uniform cells in r (default 1000); ``precursor`` in (0, 0.1], the
     precursor film beyond a drop's edge as a fraction of H (default 1e-3); ``rtol`` in (0,
-    0.01], the Rosenbrock integrator's relative tolerance (default 1e-5).
+    0.01], the Rosenbrock integrator's relative tolerance (default 1e-4).
 ``[output]``
     ``vtk`` bool (default true); ``every`` integer >= 1, VTU every that many steps (default 1);
     ``interval`` [s] > 0: instead, write at every multiple of this time (adaptive steps land on

@@ -55,4 +55,4 @@ class LubricationOptions(Section):
 
     cells: int = rule_field(Integer(MIN_CELLS, 1_000_000), default=1000)
     precursor: float = rule_field(Number(gt=0, le=0.1), default=1e-3)
-    rtol: float = rule_field(Number(gt=0, le=1e-2), default=1e-5)
+    rtol: float = rule_field(Number(gt=0, le=1e-2), default=1e-4)
