@@ -186,6 +186,7 @@ class SeriesWriter:
         self._summary = _jsonable({**known, "status": "running", "reason": None, "steps": []})
         validate_summary(self._summary)
         self._step_texts: list[str] = []  # each step's record, encoded once (one line each)
+        self._head: str | None = None  # the summary less its steps, encoded (until finish)
         self._entries: list[tuple[float, str]] = []
         self._clock = time.perf_counter()
         self._finished = False
@@ -228,6 +229,7 @@ class SeriesWriter:
             raise ValueError("finish('failed') needs a reason")
         self._summary["status"] = status
         self._summary["reason"] = reason
+        self._head = None
         self._finished = True
         self._write_summary()
 
@@ -237,10 +239,12 @@ class SeriesWriter:
         _write_text(self.out_dir / "series.pvd", _pvd(self._entries))
 
     def _write_summary(self) -> None:
-        """The whole file, atomically; the step records are not encoded again (a long run's
-        summary would otherwise cost time quadratic in its steps)."""
-        head = {key: value for key, value in self._summary.items() if key != "steps"}
-        text = json.dumps(head, indent=1, allow_nan=False)
+        """The whole file, atomically; neither the step records nor the header are encoded
+        again (a long run's summary would otherwise cost time quadratic in its steps)."""
+        if self._head is None:
+            head = {key: value for key, value in self._summary.items() if key != "steps"}
+            self._head = json.dumps(head, indent=1, allow_nan=False)
+        text = self._head
         steps = ",\n  ".join(self._step_texts)
         text = text[: -len("\n}")] + ',\n "steps": [' + (f"\n  {steps}\n ]" if steps else "]")
         _write_text(self.out_dir / "summary.json", text + "\n}\n")
