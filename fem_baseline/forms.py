@@ -119,7 +119,7 @@ def divergence_matrix(vb: CellBasis, pb: CellBasis) -> sp.csr_matrix:
     """
     x = np.asarray(vb.global_coordinates())
     div = np.stack(
-        [phi[0].grad[0][0] + phi[0].value[0] / x[0] + phi[0].grad[1][1] for phi in vb.basis]
+        [phi[0].grad[0][0] + np.asarray(phi[0])[0] / x[0] + phi[0].grad[1][1] for phi in vb.basis]
     )
     q = np.stack([np.asarray(psi[0]) for psi in pb.basis])  # (np, nel, nqp)
     local = np.einsum("ieq,jeq,eq->ije", q, div, vb.dx * x[0])
