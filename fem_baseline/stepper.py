@@ -59,8 +59,8 @@ BOUNDARY_FLAGS: dict[str, int] = {"plate": 1, "axis": 2, "free": 4, "lateral": 8
 #: the threshold allows no better) is remeshed again once its smallest angle has fallen by this
 #: factor below what that remesh reached, not at every step
 REPEAT_FACTOR = 0.9
-#: the step record of ``fem.remesh``: count, most vertices a remesh gave, net volume the moves'
-#: corrections put back (``fem_baseline.surface``, over V0), total wall time [s], the last
+#: the step record of ``fem.remesh``: count, most vertices a remesh gave, the volume this step's
+#: move correction put back (``fem_baseline.surface``), total wall time [s], the last
 #: transfer's relative changes of ∫a dV (largest component, against ∫ tr a dV) and of the
 #: volume, and the resampling's change of volume before its correction
 NO_REMESH = {"n_remesh": 0, "remesh_vertices_max": 0, "volume_corrected": 0.0} | dict.fromkeys(
@@ -228,9 +228,8 @@ class FemStepper:
         if self.scene.fem.remesh and self.scene.geometry.lateral == "free":
             restored = volume_restored(self.mesh, new, self.on_plate)
             w = w + (restored.p - new.p).T / dt  # the mesh moves with the correction
-            change = (mesh_volume(restored) - mesh_volume(new)) / self.size_rule.volume
-            net = self.remesh_record["volume_corrected"] + change
-            self.remesh_record = {**self.remesh_record, "volume_corrected": net}
+            change = mesh_volume(restored) - mesh_volume(new)  # this step's, as the cloud's
+            self.remesh_record = {**self.remesh_record, "volume_corrected": change}
             new = self._checked(restored)
         if self.evolve_a:
             if adams:

@@ -150,3 +150,22 @@ def test_remeshed_spin_keeps_its_volume():
     assert abs(last["volume"] / first["volume"] - 1.0) < 1e-10
     assert all(abs(r["remesh_volume_change"]) < 1e-10 for r in result.records)
     assert last["volume_corrected"] != 0.0  # the moves alone do not keep it
+
+
+def test_volume_corrected_is_each_steps_volume_as_the_clouds():
+    """The record holds the volume one step's correction put back (m³, per radian as the
+    snapshot's volume), not a running total: summed over the run and over V0, as the
+    ``spin_long`` study does for every solver, it is a small fraction of the drop."""
+    pytest.importorskip("gmsh")
+    from fem_baseline.stepper import FemStepper
+    from nem.driver import run
+    from verification.study_spin_long import LongRun
+
+    scene = _drop_60s(**{"time.end": 1.0, "geometry.nodes": 150})
+    result = run(scene, FemStepper(scene, "fem-p2p1"), None, progress=False)
+    assert result.status == "ok", result.reason
+    records = result.records
+    total = sum(r["volume_corrected"] for r in records) / records[0]["volume"]
+    assert 0.0 < abs(total) < 0.05
+    long_run = LongRun("remesh", "remesh", "fem-p2p1", 7.0, "ok", None, list(records), 0.0, {})
+    assert long_run.share("volume_corrected") == pytest.approx(total, rel=1e-12)
