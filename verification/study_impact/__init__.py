@@ -257,9 +257,11 @@ def _fem(report, scene, nem_run):
     return fem
 
 
-#: finite elements that follow the process: (label, key, solver, scene overrides). ALE with
-#: remeshing is not among them: it does not yet run the impact (docs/ale_remesh.md, open limits)
-FOLLOWERS = (("PFEM P2–P1", "pfem_p2p1", "pfem-p2p1", {}),)
+#: finite elements that follow the process: (label, key, solver, scene overrides)
+FOLLOWERS = (
+    ("PFEM P2–P1", "pfem_p2p1", "pfem-p2p1", {}),
+    ("ALE P2–P1 with remeshing", "fem_p2p1_remesh", "fem-p2p1", {"fem.remesh": True}),
+)
 
 
 def _followers(report, scene, nem_run) -> list:
@@ -282,8 +284,7 @@ def _followers(report, scene, nem_run) -> list:
         )
         runs.append(run)
     report.text(
-        "The finite elements that follow the process, on the same scene (ALE with remeshing "
-        "does not run the impact yet: docs/ale_remesh.md):\n" + "\n".join(lines)
+        "The finite elements that follow the process, on the same scene:\n" + "\n".join(lines)
     )
     return runs
 
