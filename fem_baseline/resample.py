@@ -29,6 +29,7 @@ import numpy as np
 from numpy.typing import NDArray
 from skfem import MeshTri
 
+from fem_baseline.quality import signed_areas
 from nem.solver.cloud import ON_FREE, film_thickness
 from nem.solver.contact import contact_line_landings
 from nem.solver.volume import polygon_volume, restore_volume
@@ -99,15 +100,12 @@ class SizeRule:
 
     initial: float  # Δ₀ [m]
     nodes: int  # N₀
-    volume: float = 1.0  # V₀ [m³], the scale of the run's volume records
 
     @classmethod
     def of(cls, mesh: MeshTri) -> SizeRule:
         """Δ₀ = √(DENSITY A / N₀): the side at which the mesh's area A holds its N₀ vertices."""
-        areas = _areas(mesh)
-        spacing = float(np.sqrt(DENSITY * np.sum(areas) / mesh.nvertices))
-        volume = 2.0 * np.pi * float(np.sum(areas * mesh.p[0, mesh.t].mean(axis=0)))  # Pappus
-        return cls(spacing, int(mesh.nvertices), volume)
+        spacing = float(np.sqrt(DENSITY * np.sum(_areas(mesh)) / mesh.nvertices))
+        return cls(spacing, int(mesh.nvertices))
 
     def sizes(self, mesh: MeshTri, poly: Polygon, points: NDArray) -> NDArray:
         """S at ``points`` (m, 2) for the film bounded by ``poly`` on ``mesh``'s domain."""
@@ -126,9 +124,7 @@ class SizeRule:
 
 
 def _areas(mesh: MeshTri) -> NDArray:
-    p, t = mesh.p, mesh.t
-    a, b, c = p[:, t[0]], p[:, t[1]], p[:, t[2]]
-    return 0.5 * np.abs((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
+    return np.abs(signed_areas(mesh.p, mesh.t))
 
 
 def resampled(
