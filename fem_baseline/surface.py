@@ -11,7 +11,7 @@
   and the landing cuts off what went below the plate. As the NEM cloud does
   (``time.volume_correction``), the free-surface vertices off the plate are moved along the
   volume gradient, each in proportion to the square of its displacement, by the one amount that
-  restores the step's starting volume (``nem.solver.volume.restore_volume``;
+  restores the step's starting volume (``nem.solver.volume.restore_moved_volume``;
   ``tests/test_resample.py``); the step records what it put back.
 """
 
@@ -26,7 +26,7 @@ from skfem import MeshTri
 from fem_baseline.mesh import plate_facets
 from fem_baseline.remesh import boundary_loops
 from nem.geometry.boundary import edge_spacing, on_line
-from nem.solver.volume import polygon_volume, restore_volume
+from nem.solver.volume import polygon_volume, restore_moved_volume
 
 __all__ = ["landed", "mesh_volume", "volume_restored"]
 
@@ -60,11 +60,9 @@ def volume_restored(
     free = np.zeros(new.nvertices, dtype=bool)
     free[new.facets[:, free_facets].ravel()] = True
     free &= ~on_plate
-    weight = np.where(free, np.sum((new.p - old.p) ** 2, axis=0), 0.0)
     on_axis = on_line(new.p[0], 0.0, edge_spacing(new.p.T, new.t.T))
     volume = polygon_volume(old.p.T, edges) if volume is None else volume
-    p = restore_volume(new.p.T, edges, volume, weight, on_axis).T
-    p[1] = np.maximum(p[1], 0.0)  # round-off must not push a vertex at the plate below it
+    p = restore_moved_volume(old.p.T, new.p.T, edges, volume, free, on_axis).T
     return replace(new, doflocs=np.ascontiguousarray(p))
 
 

@@ -56,7 +56,7 @@ from nem.solver.timestep import (
     step_or_restore,
     travel,
 )
-from nem.solver.volume import polygon_volume, restore_volume
+from nem.solver.volume import polygon_volume, restore_moved_volume
 
 # A solve whose fastest node moves this many times the fastest of the step before is refused:
 # Stokes flow changes smoothly with the geometry, and such a jump is a node held by a sliver.
@@ -387,15 +387,13 @@ class CloudStepper:
 
     def _restore_volume(self, start: NDArray, start_domain, moved: float) -> None:
         """Move the free surface back to the volume the step started with
-        (``volume.restore_volume``), each free node off the plate in proportion to the square
+        (``volume.restore_moved_volume``), each free node off the plate in proportion to the square
         of its displacement this step; the change is recorded (``volume_corrected``)."""
         free = (start_domain.node_flags & ON_FREE).astype(bool) & ~self.on_plate
-        weight = np.where(free, np.sum((self.nodes - start) ** 2, axis=1), 0.0)
         edges = start_domain.boundary_edges
-        nodes = restore_volume(self.nodes, edges, start_domain.volume, weight, self.on_axis)
-        # a free node at the plate may be pushed below it by round-off (every retry would then
-        # start below the plate)
-        self.nodes = np.column_stack([nodes[:, 0], np.maximum(nodes[:, 1], 0.0)])
+        self.nodes = restore_moved_volume(
+            start, self.nodes, edges, start_domain.volume, free, self.on_axis
+        )
         corrected = polygon_volume(self.nodes, edges)
         self.cloud_record = {**self.cloud_record, "volume_corrected": corrected - moved}
 

@@ -61,3 +61,14 @@ def restore_volume(
         amount -= (polygon_volume(corrected, edges) - volume) / rate
         corrected = nodes + amount * direction
     return corrected
+
+
+def restore_moved_volume(
+    start: NDArray, moved: NDArray, edges: NDArray, volume: float, free: NDArray, on_axis: NDArray
+) -> NDArray:
+    """:func:`restore_volume` of a step that moved ``start`` to ``moved``: each ``free`` node
+    takes the square of its displacement (the module doc), and none is left below the plate
+    (round-off could push a node there, and every retry would then start below it)."""
+    weight = np.where(free, np.sum((moved - start) ** 2, axis=1), 0.0)
+    nodes = restore_volume(moved, edges, volume, weight, on_axis)
+    return np.column_stack([nodes[:, 0], np.maximum(nodes[:, 1], 0.0)])
