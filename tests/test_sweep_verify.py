@@ -102,7 +102,7 @@ def test_two_workers_share_the_studies_longest_first(monkeypatch):
 
     seconds = {"long": 3.0, "short_a": 0.3, "short_b": 0.3, "short_c": 0.3}
 
-    def fake_study(name: str, quick: bool) -> engine.StudyResult:
+    def fake_study(name: str, quick: bool, shared_runs=None) -> engine.StudyResult:
         time.sleep(seconds[name])
         return engine.StudyResult(name, "ok", seconds[name], Report(None, quick=quick).part())
 

@@ -16,7 +16,9 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import shutil
 import sys
+import tempfile
 import time
 
 from nem.errors import InputError
@@ -61,6 +63,13 @@ def _engine(args: argparse.Namespace) -> tuple[str, str]:
     return "one after another in one process", ""
 
 
+def _out_root():
+    """The repository's ``out/`` (made if missing): scratch space of a verification."""
+    root = REPO / "out"
+    root.mkdir(exist_ok=True)
+    return root
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m verification", description=__doc__)
     parser.add_argument("--quick", action="store_true", help="reduced sizes (CI, ~5 min)")
@@ -89,13 +98,24 @@ def main(argv: list[str] | None = None) -> int:
 
     code = provenance()  # before the studies run: the code the figures come from
     start = time.perf_counter()
+    # runs shared by the studies of this invocation only (verification.run_cache); a remote
+    # cluster's workers may not see this machine's folders, so they compute every run
+    shared = None if args.scheduler else tempfile.mkdtemp(prefix="shared-runs-", dir=_out_root())
     try:
         results = run_studies(
-            names, args.quick, workers=args.workers, scheduler=args.scheduler, on_done=progress
+            names,
+            args.quick,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            on_done=progress,
+            shared_runs=shared,
         )
     except InputError as error:
         print(f"python -m verification: {error}", file=sys.stderr)
         return 2
+    finally:
+        if shared is not None:
+            shutil.rmtree(shared, ignore_errors=True)
     total = time.perf_counter() - start
     report = Report(args.out, quick=args.quick)
     for result in results:

@@ -26,6 +26,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from importlib import import_module
 
+from verification import run_cache
 from verification.report import REPO, Report, ReportPart
 
 
@@ -40,8 +41,12 @@ class StudyResult:
     where: str = "here"  # the Dask worker that ran it
 
 
-def run_study(name: str, quick: bool) -> StudyResult:
-    """Run ``verification.study_<name>.run`` into a fresh report; a failure becomes a section."""
+def run_study(name: str, quick: bool, shared_runs: str | None = None) -> StudyResult:
+    """Run ``verification.study_<name>.run`` into a fresh report; a failure becomes a section.
+
+    ``shared_runs``: the folder of the runs the studies share (``verification.run_cache``).
+    """
+    run_cache.use(shared_runs)
     report = Report(None, quick=quick)
     tic = time.perf_counter()
     try:
@@ -62,13 +67,13 @@ def _lost(name: str, reason: str) -> StudyResult:
     return StudyResult(name, "FAILED", math.nan, report.part())
 
 
-def _study_task(name: str, quick: bool, fingerprint: str) -> StudyResult:
+def _study_task(name: str, quick: bool, fingerprint: str, shared_runs: str | None) -> StudyResult:
     from dask.distributed import get_worker
 
     from nem.sweep.engine import check_worker
 
-    check_worker(fingerprint)
-    return replace(run_study(name, quick), where=f"worker {get_worker().name}")
+    check_worker(fingerprint, shared_runs)
+    return replace(run_study(name, quick, shared_runs), where=f"worker {get_worker().name}")
 
 
 def expected_wall(name: str) -> float:
@@ -88,6 +93,7 @@ def run_studies(
     workers: int | None = None,
     scheduler: str | None = None,
     on_done: Callable[[StudyResult], None] = lambda result: None,
+    shared_runs: str | None = None,
 ) -> list[StudyResult]:
     """Run ``names`` and return their results in that order.
 
@@ -96,11 +102,13 @@ def run_studies(
     workers, scheduler : None and None runs the studies here, one after another; otherwise
         the Dask engine of :func:`nem.sweep.engine.dask_client`
     on_done : called with each result as it finishes (progress)
+    shared_runs : folder of the runs the studies share (``verification.run_cache``), seen by
+        every worker; None computes every run where it is asked for
     """
     if workers is None and scheduler is None:
         results = []
         for name in names:
-            results.append(run_study(name, quick))
+            results.append(run_study(name, quick, shared_runs))
             on_done(results[-1])
         return results
     from dask.distributed import KilledWorker, as_completed
@@ -120,6 +128,7 @@ def run_studies(
                 name,
                 quick,
                 code_fingerprint(),
+                shared_runs,
                 key=f"study-{name}-{uuid.uuid4().hex[:8]}",
                 pure=False,
             )

@@ -19,6 +19,7 @@ from functools import cache
 
 import numpy as np
 
+from verification import run_cache
 from verification import study_ebp as ebp
 from verification.methods import relative_errors
 from verification.verdict import reference
@@ -70,11 +71,15 @@ def spin_run(
     """One spin of ``method`` on ≈ ``nodes`` nodes to ``end`` [s], sampled at ``times``.
 
     Returns status, reason, wall_s, n_nodes, volume_drift and ``values`` (``sample``).
-    ``fresh``: run again rather than reuse this process's run (to time a point more than once).
+    ``fresh``: run again rather than reuse this verification's run (``verification.run_cache``,
+    shared between the studies, and this process's) to time a point more than once.
     """
     if not _sampleable(tuple(times), end):
         raise ValueError(f"times = {times}: give multiples of the first, the last <= end = {end}")
-    return (_spin_run.__wrapped__ if fresh else _spin_run)(method, nodes, end, tuple(times))
+    if fresh:
+        return _spin_run.__wrapped__(method, nodes, end, tuple(times))
+    key = {"spin_problem": [method, nodes, end, list(times)]}
+    return run_cache.shared(key, lambda: _spin_run(method, nodes, end, tuple(times)))
 
 
 def _sampleable(times: tuple[float, ...], end: float) -> bool:

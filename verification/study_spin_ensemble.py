@@ -21,7 +21,14 @@ import numpy as np
 from nem.geometry.delaunay import nodal_spacing
 from nem.layout import initial_nodes
 from nem.scene import load_scene
-from verification.study_spin_long import SCENE, VOLUME_LIMIT, LongRun, late_slope, long_run
+from verification.study_spin_long import (
+    SCENE,
+    VOLUME_LIMIT,
+    LongRun,
+    late_slope,
+    long_run,
+    spin_scene,
+)
 
 NODES = 977  # the node count of study_spin_long's verdicts (scenes/paper_drop_60s.toml)
 MEMBERS = 3  # the scene's cloud and two jittered ones per N_p: a range, the cost of 6 long runs
@@ -57,22 +64,23 @@ def spread(values: list[float]) -> dict:
 
 
 def members(quick: bool, Np: float) -> list[LongRun]:
+    """The ensemble of one N_p, member 0 first. Member 0 is ``study_spin_long``'s NEM run
+    (``verification.run_cache``), so it is asked for last: the jittered members run meanwhile."""
     nodes, end, count = settings(quick)
-    scene = load_scene(SCENE).with_overrides(
-        {"geometry.nodes": nodes, "time.end": end, "suspension.Np": Np}
-    )
+    scene = spin_scene(nodes, end, Np)
     cloud = initial_nodes(scene.geometry)
     spacing = nodal_spacing(cloud)
-    return [
-        long_run(
+    runs = {
+        k: long_run(
             f"N_p = {Np:g}, member {k}",
             f"spin_ensemble.np_{Np:g}.member_{k}",
             scene,
             "nem",
-            nodes=jittered(cloud, k, spacing),
+            nodes=None if k == 0 else jittered(cloud, k, spacing),
         )
-        for k in range(count)
-    ]
+        for k in (*range(1, count), 0)
+    }
+    return [runs[k] for k in range(count)]
 
 
 def run(report) -> None:

@@ -28,17 +28,20 @@ The orientation is evolved where it acts on the flow, N_p = 7 (the Newtonian run
 
 from __future__ import annotations
 
+import hashlib
 import math
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from nem import driver
+from nem.layout import initial_nodes
 from nem.registry import make_stepper
 from nem.scene import load_scene
 from nem.solver.stepper import NemStepper
+from verification import run_cache
 from verification.report import REPO
 from verification.study_stability.runs import EIG_TOL, Guarded
 
@@ -135,10 +138,40 @@ def through_thickness(nodes: np.ndarray, a: np.ndarray, r0: float, width: float)
     }
 
 
+def spin_scene(nodes: int, end: float, Np: float):
+    """The 60 s scene on ``nodes`` nodes to ``end`` [s] with N_p = ``Np``: the one spin the long-run
+    studies share (``verification.run_cache``). a is evolved (and its change per step bounds Δt)
+    where it acts on the flow, N_p > 0: the Newtonian run skips it, so its steps are not bounded
+    by a flow-free orientation."""
+    return load_scene(SCENE).with_overrides(
+        {
+            "geometry.nodes": nodes,
+            "time.end": end,
+            "suspension.Np": Np,
+            "output.orientation": Np > 0,
+        }
+    )
+
+
 def long_run(label: str, key: str, scene, solver: str, nodes: np.ndarray | None = None) -> LongRun:
-    """One long run; ``nodes``: NEM's initial cloud instead of the scene's."""
+    """One long run; ``nodes``: NEM's initial cloud instead of the scene's.
+
+    Computed once per verification and shared by the studies that ask for it
+    (``verification.run_cache``: keyed by the solver, the scene and the initial cloud).
+    """
     if nodes is not None and solver != "nem":
         raise ValueError(f"an initial cloud is NEM's: solver {solver!r} meshes the scene itself")
+    cloud = initial_nodes(scene.geometry) if nodes is None and solver == "nem" else nodes
+    identity = {
+        "solver": solver,
+        "scene": scene.to_dict(),
+        "cloud": None if cloud is None else hashlib.sha256(cloud.tobytes()).hexdigest(),
+    }
+    run = run_cache.shared(identity, lambda: _long_run(label, key, scene, solver, nodes))
+    return replace(run, label=label, key=key)
+
+
+def _long_run(label: str, key: str, scene, solver: str, nodes: np.ndarray | None) -> LongRun:
     stepper = make_stepper(scene, solver) if nodes is None else NemStepper(scene, nodes=nodes)
     tic = time.perf_counter()
     res = driver.run(scene, Guarded(stepper), None, progress=False)
@@ -160,13 +193,13 @@ def long_run(label: str, key: str, scene, solver: str, nodes: np.ndarray | None 
 
 def sweep(quick: bool) -> list[LongRun]:
     nodes, end, fem = settings(quick)
+    runs = [
+        long_run(
+            f"NEM, N_p = {Np:g}", f"spin_long.nem.np_{Np:g}", spin_scene(nodes, end, Np), "nem"
+        )
+        for Np in (0.0, 7.0)
+    ]
     base = load_scene(SCENE).with_overrides({"geometry.nodes": nodes, "time.end": end})
-    runs = []
-    for Np in (0.0, 7.0):
-        # a is evolved (and its change per step bounds Δt) where it acts on the flow, N_p > 0: the
-        # Newtonian run skips it, and so its steps are not bounded by a flow-free orientation
-        scene = base.with_overrides({"suspension.Np": Np, "output.orientation": Np > 0})
-        runs.append(long_run(f"NEM, N_p = {Np:g}", f"spin_long.nem.np_{Np:g}", scene, "nem"))
     for solver in fem:
         key = f"spin_long.{solver.replace('-', '_')}"
         runs.append(long_run(f"FEM {solver}", key, base, solver))

@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 
 from nem.scene import load_scene
-from verification.study_spin_long import SCENE, LongRun, late_slope, long_run
+from verification.study_spin_long import SCENE, LongRun, late_slope, long_run, spin_scene
 
 FACTORS = (1.0, 0.5)  # the scene's per-step limits, and half of them
 LIMITS = ("shear_per_step", "spacings_per_step", "orientation_per_step")
@@ -30,9 +30,7 @@ def settings(quick: bool) -> tuple[int, float]:
 
 def runs(quick: bool) -> list[LongRun]:
     nodes, end = settings(quick)
-    base = load_scene(SCENE).with_overrides(
-        {"geometry.nodes": nodes, "time.end": end, "suspension.Np": 0.0}
-    )
+    base = spin_scene(nodes, end, 0.0)  # ×1 is spin_long's Newtonian run (verification.run_cache)
     out = []
     for factor in FACTORS:
         limits = {f"time.{k}": factor * getattr(base.time, k) for k in LIMITS}

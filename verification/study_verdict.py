@@ -20,7 +20,7 @@ turn so that a load change on the shared machine hits them all; its time is the 
 spread max/min of the repeats. The verdict logic (first to reach, ratio to NEM, tie when the
 ratio lies inside the spread) is ``verification.verdict``, tested in tests/test_verdict.py.
 The spin has no warm-up (the film and drop runs before it have compiled and cached every method)
-and its first repeat is the work–precision study's run when that study ran in this process.
+and its first repeat is the work–precision study's run (shared by ``verification.run_cache``).
 
 The seed's claim, "mesh distortion does not affect the accuracy": the NEM paper drop
 (``scenes/paper_drop.toml``) is run to step 30 and its node sets at steps 0 and 30 become the
