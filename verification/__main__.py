@@ -42,6 +42,7 @@ STUDIES = (
     "rheology",
     "paper_figures",
     "impact",
+    "impact_reynolds",
     "capillarity",
     "closures",
     "regime_map",

@@ -7,9 +7,10 @@ mathematics first, then run on the impact of a drop on a plate (``scenes/drop_im
    consistent and the lumped mass matrix on refined clouds, and the time order of backward
    Euler and BDF2 from a Δt sweep (``decay``).
 2. Free fall before contact, and the Stokes limit ρ → 0 (``checks``).
-3. The impact: β(t) = r_contact/R₀, volume drift and kinetic energy of the scene; β_max over a
-   Reynolds sweep against β_max ∝ Re^{1/5} (``spreading``); the FEM P2–P1 ALE baseline with the
-   same inertia on the same impact, until its mesh inverts.
+3. The impact: β(t) = r_contact/R₀, volume drift and kinetic energy of the scene
+   (``spreading``); the FEM P2–P1 ALE baseline with the same inertia on the same impact, until
+   its mesh inverts, and the finite elements that follow the process (PFEM, ALE with
+   remeshing). The Reynolds sweep is its own study (``study_impact_reynolds``).
 4. Figures (``plots``): the α-shape family of one intermediate cloud (the seed's Fig. 6), the
    free surface at several times (Fig. 8), speed and pressure snapshots, histories. The run is
    written to ``out/drop_impact-nem/`` (``make impact-figures`` renders the pyvista snapshots
@@ -51,8 +52,6 @@ def _sizes(quick: bool) -> dict:
             "fall": (150, 5),
             "limit": (150, 2, (1.0, 1e-2, 1e-4)),
             "impact": {"geometry.nodes": 200, "time.dt": 4e-5, "time.steps": 75},
-            "sweep": {"geometry.nodes": 200, "time.dt": 4e-5, "time.steps": 60},
-            "reynolds": (30.0, 100.0),
         }
     return {
         "decay_nodes": (200, 400, 800),
@@ -64,8 +63,6 @@ def _sizes(quick: bool) -> dict:
         "fall": (1000, 10),
         "limit": (400, 3, (1.0, 1e-2, 1e-4, 1e-6)),
         "impact": {},
-        "sweep": {"geometry.nodes": 500, "time.dt": 2e-5, "time.steps": 300},
-        "reynolds": (10.0, 20.0, 50.0, 100.0, 200.0, 300.0),
     }
 
 
@@ -89,11 +86,6 @@ def run(report) -> None:
     followers = _followers(report, scene, impact)
     plots.plot_history(report, plt, [impact, fem, *followers])
     _figures(report, plt, scene, impact, out_dir)
-    # no gravity in the sweep: the scaling is for inertia against viscosity, and gravity keeps a
-    # drop creeping outwards after the inertial spreading has stopped
-    sweep_scene = scene.with_overrides({**sizes["sweep"], "fluid.gravity": 0.0})
-    sweep = _reynolds(report, sweep_scene, sizes["reynolds"], impact)
-    plots.plot_reynolds(report, plt, sweep)
 
 
 # -- 1. the decaying pipe mode --------------------------------------------------------------------
@@ -301,61 +293,3 @@ def _figures(report, plt, scene, impact, out_dir) -> None:
     counts = plots.plot_alpha_family(report, plt, cloud["points"], h, alphas, cloud["t"])
     for alpha, count in zip(alphas, counts, strict=True):
         report.figure(f"impact.alpha_family.{alpha:g}.triangles", count)
-
-
-def _reynolds(report, scene, values, impact):
-    sweep = spreading.reynolds_sweep(scene, values)
-    rows = []
-    local = dict(zip(sweep.reynolds[1:], sweep.local_exponents(), strict=True))
-    for run in sweep.runs:
-        slope = local.get(run.reynolds, float("nan"))
-        rows.append(
-            [
-                f"{run.reynolds:g}",
-                run.status,
-                run.beta_max,
-                run.energy_end,
-                run.max_abs_volume_drift,
-                slope,
-                run.wall_s,
-            ]
-        )
-        key = f"impact.sweep.re{run.reynolds:g}"
-        report.figure(f"{key}.beta_max", run.beta_max)
-        report.figure(f"{key}.energy_end", run.energy_end)
-        report.figure(f"{key}.status", run.status)
-    exponent = sweep.exponent()
-    pairs = zip(sweep.reynolds, sweep.reynolds[1:], sweep.local_exponents(), strict=False)
-    follows = [(a, b) for a, b, s in pairs if abs(s - SCALING) <= SCALING_TOL]
-    stopped = [r for r in sweep.runs if r.status != "ok"]
-    report.figure("impact.sweep.exponent", exponent)
-    report.text(
-        f"Reynolds sweep (viscosity varied, ρ, U, R₀ fixed; no gravity, Fr = ∞): "
-        f"{scene.geometry.nodes} nodes (target), Δt = {scene.time.dt:g} s, {scene.time.steps} "
-        "steps. The local exponent is the log–log slope from the previous Re; a run that stops "
-        "early reports β_max up to then."
-    )
-    report.table(
-        ["Re", "status", "β_max", "E_kin left", "max |volume drift|", "local exponent", "wall [s]"],
-        rows,
-    )
-    span = (
-        "; within ±"
-        + f"{SCALING_TOL:g} of 1/5 between "
-        + ", ".join(f"Re = {a:g}–{b:g}" for a, b in follows)
-        if follows
-        else f"; no pair of neighbouring Re has a local exponent within ±{SCALING_TOL:g} of 1/5"
-    )
-    failures = "".join(
-        f" Re = {r.reynolds:g} stopped at t = {r.t_end * 1e3:.3g} ms ({r.reason}): not fitted."
-        for r in stopped
-    )
-    report.figure("impact.sweep.re_max_finished", max(sweep.reynolds, default=float("nan")))
-    report.text(
-        f"Fitted exponent over the finished runs, Re = {min(sweep.reynolds):g}–"
-        f"{max(sweep.reynolds):g}: {exponent:.3f} (viscous scaling {SCALING:g}){span}.{failures}"
-        " At the "
-        f"scene's resolution ({impact.records[0]['n_nodes']} nodes, with gravity) β_max at "
-        f"Re = {impact.reynolds:g} is {impact.beta_max:.3f}."
-    )
-    return sweep

@@ -154,20 +154,20 @@ def plot_history(report, plt, runs) -> None:
     plt.close(fig)
 
 
-def plot_reynolds(report, plt, sweep) -> None:
-    """β_max over Re, log–log, with the Re^{1/5} slope."""
+def plot_reynolds(report, plt, sweep, followers: dict | None = None) -> None:
+    """β_max over Re, log–log, with the Re^{1/5} slope; ``followers``: label → their sweeps."""
     fig, ax = plt.subplots(figsize=(5.5, 4), layout="constrained")
     re, b = np.array(sweep.reynolds), np.array(sweep.beta_max)
     ax.loglog(re, b, "o-", label="NEM")
     ax.loglog(re, b[-1] * (re / re[-1]) ** 0.2, "k--", label="∝ Re^{1/5}")
-    for run in sweep.runs:
+    for label, other in (followers or {}).items():
+        ax.loglog(other.reynolds, other.beta_max, "s:", label=label)
+    for run in [*sweep.runs, *(r for other in (followers or {}).values() for r in other.runs)]:
         if run.status != "ok":  # stopped before its β_max: shown, not fitted
-            ax.loglog(
-                [run.reynolds], [run.beta_max], "rx", label=f"stopped (Re = {run.reynolds:g})"
-            )
+            ax.loglog([run.reynolds], [run.beta_max], "rx")
     ax.set_xlabel("Re = ρUR₀/η")
     ax.set_ylabel("β_max")
-    ax.legend()
+    ax.legend(title="red ×: stopped early", fontsize=8)
     ax.grid(alpha=0.3, which="both")
     report.plot(fig, "impact_reynolds.png", "β_max against Re (no surface tension).")
     plt.close(fig)

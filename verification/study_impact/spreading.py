@@ -139,6 +139,8 @@ class ReynoldsSweep:
         return [loglog_slope(re[i : i + 2], b[i : i + 2]) for i in range(len(re) - 1)]
 
 
-def reynolds_sweep(scene: Scene, values: tuple[float, ...]) -> ReynoldsSweep:
-    """The scene at each Reynolds number (viscosity varied)."""
-    return ReynoldsSweep([run_impact(f"Re = {re:g}", with_reynolds(scene, re)) for re in values])
+def reynolds_sweep(scene: Scene, values: tuple[float, ...], solver: str = "nem") -> ReynoldsSweep:
+    """The scene at each Reynolds number (viscosity varied), run by ``solver``."""
+    return ReynoldsSweep(
+        [run_impact(f"{solver}, Re = {re:g}", with_reynolds(scene, re), solver) for re in values]
+    )
