@@ -49,13 +49,7 @@ from nem.linalg import LINEAR_RECORD, NO_SOLVE_RECORD, LinearSolver
 from nem.physics import kinematics, orientation
 from nem.scene import Scene
 from nem.solver.inertia import VelocityHistory
-from nem.solver.timestep import (
-    TimeStep,
-    capillary_bound,
-    contact_line_nodes,
-    proposed_step,
-    step_or_restore,
-)
+from nem.solver.timestep import TimeStep, capillary_bound, proposed_step, step_or_restore
 
 __all__ = ["BOUNDARY_FLAGS", "FemStepper", "grid_for_nodes"]
 
@@ -174,7 +168,6 @@ class FemStepper:
             a=self.a if self.evolve_a else None,
             suspension=self.scene.suspension,
             capillary=self._capillary_bound(),
-            contact_line=contact_line_nodes(self.mesh.p[0], self.on_plate),
         )
 
     def _capillary_bound(self) -> float:

@@ -16,13 +16,7 @@ from nem.errors import StepRejected
 from nem.io import Snapshot, read_summary
 from nem.scene import SceneError, load_scene, parse_scene
 from nem.solver.stepper import NemStepper
-from nem.solver.timestep import (
-    TimeStep,
-    contact_line_nodes,
-    largest_step,
-    proposed_step,
-    shear_bound,
-)
+from nem.solver.timestep import TimeStep, largest_step, proposed_step, shear_bound
 from tests.test_scene import variant
 
 
@@ -220,49 +214,6 @@ def test_does_the_shear_bound_of_simple_shear_equal_limit_over_the_shear_rate():
     L = np.zeros((4, 3, 3))
     L[:, 0, 2] = [0.5, 2.0, 1.0, 0.0]  # ∂v_r/∂z
     assert shear_bound(L, 0.5) == pytest.approx(0.25)
-
-
-def test_does_an_exempt_node_leave_the_shear_bound_to_the_others():
-    L = np.zeros((4, 3, 3))
-    L[:, 0, 2] = [0.5, 2.0, 1.0, 0.0]
-    assert shear_bound(L, 0.5, exempt=[1]) == pytest.approx(0.5)
-    assert shear_bound(L, 0.5, exempt=[1, 2, 0]) == math.inf  # only a still node left
-
-
-def test_is_the_contact_line_node_the_outermost_plate_node():
-    r = np.array([0.0, 3.0, 1.0, 2.0, 5.0])
-    on_plate = np.array([True, False, True, True, False])
-    assert contact_line_nodes(r, on_plate).tolist() == [3]
-    assert contact_line_nodes(r, np.zeros(5, dtype=bool)).size == 0
-
-
-@pytest.mark.parametrize("solver", ["nem", "fem-p1p0-stab"])
-@pytest.mark.parametrize("at_contact_line", [True, False])
-def test_does_the_shear_criterion_skip_the_contact_node_only_when_asked(
-    solver, at_contact_line, monkeypatch
-):
-    from nem.registry import make_stepper
-    from nem.solver import timestep
-
-    scene = load_scene("scenes/paper_drop_60s.toml").with_overrides(
-        {"geometry.nodes": 200, "time.shear_at_contact_line": at_contact_line}
-    )
-    stepper = make_stepper(scene, solver)
-    stepper.solve()
-    seen = []
-
-    def spy(L, limit, exempt=()):
-        seen.append((np.linalg.norm(L, axis=(1, 2)), list(exempt)))
-        return shear_bound(L, limit, exempt)
-
-    monkeypatch.setattr(timestep, "shear_bound", spy)
-    stepper.propose_dt()
-    ((norms, exempt),) = seen
-    on_plate = stepper.on_plate
-    r = stepper.nodes[:, 0] if solver == "nem" else stepper.mesh.p[0]
-    outermost = int(np.flatnonzero(on_plate)[np.argmax(r[on_plate])])
-    assert exempt == ([] if at_contact_line else [outermost])
-    assert len(norms) == len(r)
 
 
 def test_does_the_nem_shear_criterion_see_the_wall_shear_rate_of_the_ebp_film():

@@ -300,8 +300,10 @@ class TimeOptions(Section):
     """How long to run and how to step: a fixed Δt, or steps chosen by the flow (adaptive).
 
     Exactly one of ``steps`` (fixed Δt = ``dt``) or ``end`` [s]. With ``adaptive`` (needs
-    ``end``) every step is the largest the criteria of ``nem.solver.timestep`` allow (shear,
-    displacement, orientation; its module doc says what each bounds), in [``dt_min``, ``dt``].
+    ``end``) every step is the largest the criteria of ``nem.solver.timestep`` allow, at most
+    ``dt`` and at least ``dt_min``: the shear a node's cell takes (max |∇v| Δt <=
+    ``shear_per_step``), the node displacement in local spacings (<= ``spacings_per_step``)
+    and the change of the orientation tensor (max ‖Δa‖ <= ``orientation_per_step``).
     ``volume_correction`` (NEM) moves the free surface after each move by what restores the
     volume the step started with (``nem.solver.volume.restore_volume``).
     """
@@ -315,7 +317,6 @@ class TimeOptions(Section):
     adaptive: bool = rule_field(Flag(), default=False)
     dt_min: float | None = rule_field(Number(gt=0, unit="s", optional=True), default=None)
     shear_per_step: float = rule_field(Number(gt=0, le=10), default=SHEAR_PER_STEP)
-    shear_at_contact_line: bool = rule_field(Flag(), default=True)
     spacings_per_step: float = rule_field(
         Number(gt=0, le=MAX_STEP_SPACINGS), default=SPACINGS_PER_STEP
     )

@@ -52,7 +52,6 @@ from nem.solver.timestep import (
     MAX_STEP_SPACINGS,
     TimeStep,
     capillary_bound,
-    contact_line_nodes,
     proposed_step,
     step_or_restore,
     travel,
@@ -187,7 +186,6 @@ class CloudStepper:
             a=self.a if self.evolve_orientation else None,
             suspension=self.scene.suspension,
             capillary=self._capillary_bound(),
-            contact_line=contact_line_nodes(self.nodes[:, 0], self.on_plate),
         )
 
     def _capillary_bound(self) -> float:

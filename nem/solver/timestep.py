@@ -4,9 +4,7 @@ Each criterion bounds one thing a step does to the cloud (DESIGN §3, adaptive t
 
 - ``shear``: the deformation a node's cell takes in one step, max_i |L_i| Δt <= shear_per_step,
   |L| the Frobenius norm of the 3×3 velocity gradient (simple shear γ̇ gives |L| = γ̇). The
-  stability study's thin films hold it (``stability.thin_film.h_over_R_*``). With
-  ``shear_at_contact_line`` false it skips the contact-line node, where the no-slip gradient is
-  singular and grows as the cloud is refined.
+  stability study's thin films hold it (``stability.thin_film.h_over_R_*``).
 - ``displacement``: max_i |S_i⁻¹ v_i| Δt <= spacings_per_step, S_i = diag(s_r, s_z) the local
   target spacing of node i (a scalar for an isotropic spacing): the step moves no node further
   than that many of its own cells, measured in the direction it moves.
@@ -84,21 +82,9 @@ def _bound(limit: float, rate: NDArray) -> float:
     return limit / peak if peak > 0.0 else math.inf
 
 
-def shear_bound(L: ArrayLike, limit: float, exempt: ArrayLike = ()) -> float:
-    """Largest Δt with max_i |L_i|_F Δt <= limit over the nodes not in ``exempt`` (indices);
-    ``L`` (n, 3, 3) nodal velocity gradients."""
-    norms = np.linalg.norm(np.asarray(L, dtype=float), axis=(1, 2))
-    return _bound(limit, np.delete(norms, np.asarray(exempt, dtype=int)))
-
-
-def contact_line_nodes(r: ArrayLike, on_plate: ArrayLike) -> NDArray[np.int64]:
-    """The plate node at the contact line (the largest r on the plate), as an index array (empty
-    without plate nodes): where a no-slip plate meets the free surface and the velocity gradient
-    is singular (Huh & Scriven 1971, J. Colloid Interface Sci. 35, 85–101)."""
-    plate = np.flatnonzero(np.asarray(on_plate, dtype=bool))
-    if plate.size == 0:
-        return plate
-    return plate[[int(np.argmax(np.asarray(r, dtype=float)[plate]))]]
+def shear_bound(L: ArrayLike, limit: float) -> float:
+    """Largest Δt with max_i |L_i|_F Δt <= limit; ``L`` (n, 3, 3) nodal velocity gradients."""
+    return _bound(limit, np.linalg.norm(np.asarray(L, dtype=float), axis=(1, 2)))
 
 
 def travel(velocity: ArrayLike, spacing: ArrayLike) -> NDArray:
@@ -143,7 +129,6 @@ def proposed_step(
     a=None,
     suspension=None,
     capillary: float = math.inf,
-    contact_line: ArrayLike = (),
 ) -> TimeStep:
     """The largest Δt the criteria allow: shear, displacement, and orientation when a evolves.
 
@@ -159,13 +144,9 @@ def proposed_step(
         Orientation tensor, when it evolves (then ``suspension`` gives k, D_r and the closure).
     capillary : float
         The ``capillary_bound`` of the free surface [s] (inf: none).
-    contact_line : array_like of int
-        The contact-line nodes (:func:`contact_line_nodes`); the shear criterion skips them when
-        ``time.shear_at_contact_line`` is false.
     """
-    exempt = () if time.shear_at_contact_line else contact_line
     bounds = {
-        "shear": shear_bound(L, time.shear_per_step, exempt),
+        "shear": shear_bound(L, time.shear_per_step),
         "displacement": displacement_bound(velocity, spacing, time.spacings_per_step),
         "capillary": capillary,
     }
