@@ -8,7 +8,9 @@ surface z = h0(r) and the lateral edge r = R.
 A ``sphere``'s half-disc section is filled by rings about its centre (0, z_c): ring k = 1..K of
 radius ρ_k = k R₀ / K (Δ = R₀ / K) carries m_k + 1 nodes at the polar angles
 θ_j = −π/2 + π j / m_k (j = 0..m_k), m_k = max(2, round(π ρ_k / Δ)), plus the centre; the two
-ends of every ring lie on the axis, the outer ring is the free surface.
+ends of every ring lie on the axis, the outer ring is the free surface. With
+``geometry.p2_amplitude`` = ε ≠ 0 every node is then moved along its ray from the centre by the
+factor ``Geometry.surface_radius`` / R₀, so the outer ring lies on R₀(1 + ε P₂(cos θ)) / c.
 
 The spacing Δ is chosen so that the node count is as close as possible to ``geometry.nodes``.
 """
@@ -123,6 +125,8 @@ def _sphere(geometry: Geometry, jitter: float, seed: int) -> np.ndarray:
         shift = np.random.default_rng(seed).uniform(-jitter, jitter, size=(int(inner.sum()), 2))
         rho[inner] += shift[:, 0] * geometry.radius / rings
         theta[inner] += shift[:, 1] * step[inner]
+    if geometry.p2_amplitude != 0.0:  # every ring mapped radially onto the deformed surface
+        rho = rho * geometry.surface_radius(np.sin(theta)) / geometry.radius
     r = np.where(ends, 0.0, rho * np.cos(theta))
     z = geometry.centre + np.where(ends, np.sign(theta) * rho, rho * np.sin(theta))
     return np.column_stack([r, z])

@@ -7,7 +7,10 @@ the capillary load of ``nem.physics.capillarity`` on the outer ring. Measured: t
 of the nodes within R/2 of the centre against 2γ/R, the spurious velocity max|v| η/γ, and their
 fitted orders in the ring spacing, for NEM, P2–P1 and MINI. Full mode also steps a drop at rest
 (inertia on) for a few capillary-viscous times τ = ηR/γ and records the spurious current left
-at the end. Tests: ``tests/test_static_drop.py``, ``tests/test_capillarity_fem.py``.
+at the end. Then the oscillating drop (``verification.oscillating_drop``): the n = 2 mode's
+frequency and damping against Rayleigh and Lamb, NEM and MINI. Tests:
+``tests/test_static_drop.py``, ``tests/test_capillarity_fem.py``,
+``tests/test_oscillating_drop.py``.
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ import numpy as np
 
 from nem.layout import initial_nodes
 from nem.scene import Geometry
+from verification import oscillating_drop as osc
 from verification.report import REPO
 
 #: Drop radius [m], surface tension [N/m], viscosity [Pa s] of the study's drops.
@@ -158,6 +162,7 @@ def run(report) -> None:
         report.figure(f"{key}.velocity_order", order(runs, "velocity"))
         report.figure(f"{key}.wall_s", wall)
     report.table(["method", "nodes", "pressure error p/(2γ/R) − 1 (abs)", "max speed η/γ"], rows)
+    oscillating(report)
     if report.quick:
         return
     report.text(
@@ -175,3 +180,55 @@ def run(report) -> None:
             report.figure(f"capillarity.relaxing.{solver}.n{n}.velocity", r["velocity"])
             report.figure(f"capillarity.relaxing.{solver}.n{n}.pressure", r["pressure"])
     report.table(["solver", "nodes", "max speed η/γ, step 1", "at 5 τ", "p/(2γ/R) − 1"], rows)
+
+
+#: Solvers of the oscillating drop: NEM and the ALE MINI (fem-p2p1 refuses γ > 0, see the doc).
+OSCILLATING = ("nem", "fem-mini")
+
+
+def oscillating(report) -> None:
+    """The oscillating drop (``verification.oscillating_drop``): quick mode one size, full two."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    sizes = (100,) if report.quick else (100, 250)
+    eta = osc.viscosity_for(osc.OHNESORGE, osc.RADIUS, osc.DENSITY, osc.GAMMA)
+    report.section("Capillarity: oscillating drop (issue 32)")
+    report.text(
+        f"A free drop R = {osc.RADIUS:g} m, ρ = {osc.DENSITY:g} kg/m³, γ = {osc.GAMMA:g} N/m, "
+        f"Oh = {osc.OHNESORGE:g} (η = {eta:.3g} Pa s), released at rest from R(1 + ε P₂(cos θ)) "
+        f"/ c, ε = {osc.AMPLITUDE:g}, no gravity, stepped {osc.PERIODS:g} Rayleigh periods at "
+        f"{osc.STEPS_PER_PERIOD} steps a period. The equatorial radius is fitted by "
+        "c + A e^{−βt} cos(ωt + φ); ω against Rayleigh ω² = 8γ/(ρR³), β against Lamb 5ν/R² "
+        "(module doc of verification.oscillating_drop). Errors are relative, signed."
+    )
+    rows, last = [], {}
+    for solver in OSCILLATING:
+        runs = [osc.oscillating_drop(solver, n) for n in sizes]
+        key = f"capillarity.oscillating.{solver}"
+        for r in runs:
+            rows.append([solver, r["nodes"], r["frequency_error"], r["damping_error"]])
+            rows[-1] += [r["residual"], r["wall_s"]]
+        fine = runs[-1]
+        last[solver] = fine
+        report.figure(f"{key}.nodes", fine["nodes"])
+        report.figure(f"{key}.frequency_error", fine["frequency_error"])
+        report.figure(f"{key}.damping_error", fine["damping_error"])
+        report.figure(f"{key}.wall_s", sum(r["wall_s"] for r in runs))
+        if len(runs) > 1:
+            report.figure(f"{key}.frequency_order", osc.order(runs, "frequency_error"))
+            report.figure(f"{key}.damping_order", osc.order(runs, "damping_error"))
+    gap = last["nem"]["omega"] / last["fem-mini"]["omega"] - 1.0
+    report.figure("capillarity.oscillating.nem_vs_fem_frequency", gap)
+    headers = ["solver", "nodes", "ω / ω_Rayleigh − 1", "β / β_Lamb − 1", "fit rms / A", "wall s"]
+    report.table(headers, rows)
+    fig = osc.plot_history(last, plt)
+    report.plot(
+        fig,
+        "capillarity_oscillating.png",
+        "Oscillating drop: equatorial radius (dots), the fitted damped cosine (lines) and the "
+        "analytic curve with Rayleigh's ω and Lamb's β (dotted).",
+    )
+    plt.close(fig)

@@ -34,7 +34,9 @@ Sections and fields (``*`` = required; defaults otherwise)
     initial domain, at most 3 w for the drop; R₀ of the sphere); ``gap`` [m] >= 0 (height of the
     sphere's lowest point above the plate: its section is r >= 0, r² + (z − gap − R₀)² <= R₀²;
     required for the sphere, refused otherwise; > 0 only with inertia); ``nodes`` * integer
-    >= 20 (target node count); ``lateral`` in ``"free" | "exact_traction" | "exact_velocity"``,
+    >= 20 (target node count); ``p2_amplitude`` in [-0.5, 0.5], default 0 (sphere only: the
+    initial surface R₀(1 + ε P₂(cos θ)) / c of the same volume, θ from the +z axis, for the
+    oscillating drop); ``lateral`` in ``"free" | "exact_traction" | "exact_velocity"``,
     default ``"free"`` (the exact ones only for the film).
 ``[nem]``
     ``interpolant`` ``"sibson"`` | ``"laplace"`` (default ``"sibson"``); ``integration``

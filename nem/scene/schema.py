@@ -98,6 +98,9 @@ def resolve_alternative(
     raw[name] = float(convert(value) if callable(convert) else value * convert)
 
 
+#: the largest |ε| of the sphere's initial n = 2 deformation R(1 + ε P₂(cos θ)) / c: it keeps
+#: 1 + ε P₂ > 0 with a margin (the oscillating-drop test uses small ε)
+MAX_P2_AMPLITUDE = 0.5
 MAX_DROP_RADIUS = 3.0  # R / w: beyond it the Gaussian edge is thinner than e^-9 H ≈ 1.2e-4 H
 
 
@@ -174,10 +177,15 @@ class Geometry(Section):
     width: float | None = rule_field(Number(gt=0, unit="m", optional=True), default=None)
     gap: float | None = rule_field(Number(ge=0, unit="m", optional=True), default=None)
     lateral: str = rule_field(Choice(LATERAL), default="free")
+    p2_amplitude: float = rule_field(Number(ge=-MAX_P2_AMPLITUDE, le=MAX_P2_AMPLITUDE), default=0.0)
 
     def _cross_check(self) -> None:
+        if self.shape != "sphere" and self.p2_amplitude != 0.0:
+            self._refuse("p2_amplitude", f'must be 0 for shape "{self.shape}" (sphere only)')
         if self.shape == "sphere":
             self._only_for("sphere", needs=("gap",), refuses=("height", "width"), gap=">= 0")
+            if self.centre - self.surface_radius(-1.0) < 0.0:
+                self._refuse("p2_amplitude", "puts the bottom pole below the plate: raise gap")
         elif self.shape == "flat_film":
             self._only_for("flat_film", needs=("height",), refuses=("width", "gap"))
             return
@@ -207,6 +215,16 @@ class Geometry(Section):
     def centre(self) -> float:
         """z of the sphere's centre [m] (``sphere`` only)."""
         return self.gap + self.radius
+
+    def surface_radius(self, cos_theta: Any) -> np.ndarray:
+        """Distance [m] of the sphere's surface from its centre at polar angle θ (``sphere`` only).
+
+        R (1 + ε P₂(cos θ)) / c with ε = ``p2_amplitude``, P₂(μ) = (3μ² − 1)/2 and
+        c³ = 1 + 3ε²/5 + 2ε³/35 = (1/2) ∫ (1 + ε P₂)³ dμ, so the volume stays 4πR³/3; R for ε = 0.
+        """
+        eps, mu = self.p2_amplitude, np.asarray(cos_theta, dtype=float)
+        scale = (1.0 + 0.6 * eps**2 + 2.0 * eps**3 / 35.0) ** (1.0 / 3.0)
+        return self.radius * (1.0 + eps * 0.5 * (3.0 * mu**2 - 1.0)) / scale
 
     def profile(self, r: Any) -> np.ndarray:
         """Initial thickness h0(r) [m], vectorised; 0 outside 0 <= r <= radius.

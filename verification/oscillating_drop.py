@@ -1,0 +1,191 @@
+"""Oscillating drop (issue 32): the n = 2 mode of a free drop against Rayleigh and Lamb.
+
+A drop of volume 4πR³/3 released at rest from r(θ) = R(1 + ε P₂(cos θ)) / c
+(``geometry.p2_amplitude`` = ε, ``nem.scene.Geometry.surface_radius``), no gravity, no rotation,
+off the plate, inertia on. Linear theory: the shape mode decays as e^{−βt} cos(ωt + φ) with
+Rayleigh's frequency ω² = n(n − 1)(n + 2) γ/(ρR³) (Rayleigh, Proc. R. Soc. Lond. 29 (1879) 71)
+and, at small Ohnesorge number Oh = η/sqrt(ργR), Lamb's rate β = (n − 1)(2n + 1) ν/R² (Lamb,
+Hydrodynamics, 6th ed., §355); for n = 2, ω² = 8γ/(ρR³) and β = 5ν/R². The viscous shift of the
+frequency is of higher order in Oh and the amplitude's of order ε² (both well below 1 % for the
+study's Oh and ε). Measured: the equatorial radius (the nodes' largest r) at each step, fitted
+by c + A e^{−βt} cos(ωt + φ) (least squares), against ω and β. Not the polar radius: the pole
+node's discrete mean curvature ∂A_h/∂V_h is 3/(2R) on a sphere at any spacing (the polyline
+turned about the axis is a cone there), so the pole rings with a local wave that pollutes it
+(docs/capillarity.md). Studied by
+``verification.study_capillarity``; tested by ``tests/test_oscillating_drop.py``.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.optimize import curve_fit
+
+from nem.layout import spacing
+from nem.scene import load_scene
+from verification.report import REPO
+
+#: Drop radius [m], density [kg/m³], surface tension [N/m] of the oscillating drop.
+RADIUS, DENSITY, GAMMA = 1e-3, 1000.0, 0.05
+#: Mode degree n and the default amplitude ε, Ohnesorge number and periods stepped.
+MODE, AMPLITUDE, OHNESORGE, PERIODS = 2, 0.03, 0.02, 2.0
+#: Steps per Rayleigh period: the explicit capillary load with inertia needs Δt well below the
+#: capillary-wave time sqrt(ρΔ³/γ) of one spacing Δ; NEM on the coarsest drop of the study is
+#: not stable at a third of this count (``tests/test_oscillating_drop.py`` runs at it)
+STEPS_PER_PERIOD = 330
+
+
+def rayleigh_omega(radius: float, density: float, gamma: float, n: int = MODE) -> float:
+    """Rayleigh's angular frequency [rad/s]: ω² = n(n − 1)(n + 2) γ/(ρR³)."""
+    return float(np.sqrt(n * (n - 1) * (n + 2) * gamma / (density * radius**3)))
+
+
+def lamb_rate(radius: float, density: float, eta: float, n: int = MODE) -> float:
+    """Lamb's weak-damping rate [1/s] of the amplitude: β = (n − 1)(2n + 1) ν/R²."""
+    return float((n - 1) * (2 * n + 1) * eta / (density * radius**2))
+
+
+def viscosity_for(ohnesorge: float, radius: float, density: float, gamma: float) -> float:
+    """η [Pa s] of the Ohnesorge number Oh = η / sqrt(ργR)."""
+    return float(ohnesorge * np.sqrt(density * gamma * radius))
+
+
+def equatorial_radius(points: NDArray) -> float:
+    """The largest r [m] of the nodes: the equatorial radius of a drop near a sphere (a drift
+    along z does not change it)."""
+    return float(points[:, 0].max())
+
+
+def damped_cosine(t, c, a, beta, omega, phi):
+    """c + a e^{−βt} cos(ωt + φ)."""
+    return c + a * np.exp(-beta * t) * np.cos(omega * t + phi)
+
+
+def fit_damped_cosine(t: NDArray, h: NDArray, omega0: float, beta0: float) -> dict:
+    """Least-squares fit of ``damped_cosine`` to h(t), started from (ω₀, β₀) and the data.
+
+    Returns ``omega``, ``beta``, ``offset``, ``amplitude``, ``phase`` and the fit's rms residual
+    relative to the amplitude (``residual``).
+    """
+    start = (h[-1], h[0] - h[-1], beta0, omega0, 0.0)
+    p, _ = curve_fit(damped_cosine, t, h, p0=start, maxfev=20000)
+    c, a, beta, omega, phi = (float(v) for v in p)
+    if a < 0.0:  # the same curve with the phase turned by π
+        a, phi = -a, phi + np.pi
+    rms = float(np.sqrt(np.mean((damped_cosine(t, *p) - h) ** 2)))
+    return {
+        "omega": abs(omega),
+        "beta": beta,
+        "offset": c,
+        "amplitude": a,
+        "phase": phi,
+        "residual": rms / abs(a),
+    }
+
+
+def drop_scene(
+    nodes: int,
+    dt: float,
+    steps: int,
+    *,
+    eta: float,
+    amplitude: float = AMPLITUDE,
+    radius: float = RADIUS,
+    density: float = DENSITY,
+    gamma: float = GAMMA,
+):
+    """The drop_impact scene made a free, deformed drop at rest: no gravity, gap R (off the
+    plate for |ε| <= 0.5), fixed Δt, no output."""
+    over = {
+        "fluid.viscosity": eta,
+        "fluid.density": density,
+        "fluid.gravity": 0.0,
+        "fluid.surface_tension": gamma,
+        "geometry.radius": radius,
+        "geometry.gap": radius,
+        "geometry.nodes": nodes,
+        "geometry.p2_amplitude": amplitude,
+        "initial.velocity_z": 0.0,
+        "time.dt": dt,
+        "time.steps": steps,
+        "output.vtk": False,
+    }
+    return load_scene(REPO / "scenes" / "drop_impact.toml").with_overrides(over)
+
+
+def oscillating_drop(
+    solver: str,
+    nodes: int,
+    *,
+    ohnesorge: float = OHNESORGE,
+    amplitude: float = AMPLITUDE,
+    periods: float = PERIODS,
+    steps_per_period: int = STEPS_PER_PERIOD,
+) -> dict:
+    """Step the deformed drop with ``solver`` for ``periods`` Rayleigh periods and fit its
+    equatorial radius: fitted ω and β, their relative errors against Rayleigh and Lamb, the history
+    (``t``, ``h``), the node count, the ring spacing R/K and the wall time."""
+    from nem.registry import make_stepper
+
+    omega0 = rayleigh_omega(RADIUS, DENSITY, GAMMA)
+    eta = viscosity_for(ohnesorge, RADIUS, DENSITY, GAMMA)
+    beta0 = lamb_rate(RADIUS, DENSITY, eta)
+    dt = 2.0 * np.pi / omega0 / steps_per_period
+    steps = int(round(periods * steps_per_period))
+    scene = drop_scene(nodes, dt, steps, eta=eta, amplitude=amplitude)
+    tic = time.perf_counter()
+    stepper = make_stepper(scene, solver)
+    stepper.solve()
+    points = stepper.snapshot().points
+    h = [equatorial_radius(points)]
+    n_nodes = len(points)
+    for _ in range(steps):
+        stepper.advance(dt)
+        h.append(equatorial_radius(stepper.snapshot().points))
+    wall = time.perf_counter() - tic
+    t, h = dt * np.arange(steps + 1), np.array(h)
+    fit = fit_damped_cosine(t, h, omega0, beta0)
+    return {
+        **fit,
+        "omega_rayleigh": omega0,
+        "beta_lamb": beta0,
+        "frequency_error": fit["omega"] / omega0 - 1.0,
+        "damping_error": fit["beta"] / beta0 - 1.0,
+        "t": t,
+        "h": h,
+        "nodes": n_nodes,
+        "spacing": spacing(scene.geometry),
+        "dt": dt,
+        "wall_s": wall,
+    }
+
+
+def order(runs: list[dict], key: str) -> float:
+    """Fitted order of |``key``| in the spacing: |e| ~ h^order."""
+    h = np.array([r["spacing"] for r in runs])
+    e = np.abs([r[key] for r in runs])
+    return float(np.polyfit(np.log(h), np.log(e), 1)[0])
+
+
+def plot_history(runs: dict[str, dict], plt):
+    """Figure: each solver's equatorial radius / R against t / T (T the Rayleigh period), its
+    fitted damped cosine and the analytic curve (Rayleigh ω, Lamb β, the fit's offset and
+    start, the phase of a release at rest) of the last one."""
+    fig, ax = plt.subplots(figsize=(7.5, 3.6))
+    for solver, r in runs.items():
+        period = 2.0 * np.pi / r["omega_rayleigh"]
+        fit = (r["offset"], r["amplitude"], r["beta"], r["omega"], r["phase"])
+        ax.plot(r["t"] / period, r["h"] / RADIUS, ".", ms=2, label=f"{solver} ({r['nodes']} nodes)")
+        ax.plot(r["t"] / period, damped_cosine(r["t"], *fit) / RADIUS, "-", lw=0.8)
+    beta, omega, c = r["beta_lamb"], r["omega_rayleigh"], r["offset"]
+    tilt = beta / omega  # released at rest: e^{−βt}(cos ωt + (β/ω) sin ωt)
+    a = (r["h"][0] - c) * np.sqrt(1.0 + tilt**2)
+    exact = damped_cosine(r["t"], c, a, beta, omega, -np.arctan(tilt))
+    ax.plot(r["t"] / period, exact / RADIUS, "k:", lw=1.0, label="Rayleigh ω, Lamb β")
+    ax.set_xlabel("t / T, T = 2π/ω_Rayleigh")
+    ax.set_ylabel("equatorial radius / R")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    return fig
