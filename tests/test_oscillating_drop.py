@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from nem.errors import InputError
 from nem.layout import initial_nodes, spacing
 from nem.physics.capillarity import polyline_segments, surface_tension_force
 from nem.scene import Geometry, SceneError
@@ -20,6 +21,7 @@ from verification.oscillating_drop import (
     lamb_rate,
     oscillating_drop,
     rayleigh_omega,
+    viscous_mode,
 )
 
 
@@ -73,6 +75,26 @@ def test_are_the_references_rayleigh_and_lamb():
     assert lamb_rate(1e-3, 1e3, 4e-3, n=3) == pytest.approx(14 * 4e-6 / 1e-6)
 
 
+def test_does_the_viscous_mode_tend_to_rayleigh_and_lamb():
+    """The exact linear viscous mode (units sqrt(γ/(ρR³))): its rate tends to Lamb's
+    (n − 1)(2n + 1) Oh with a relative gap of order Oh^{1/2} (fitted slope), its frequency to
+    Rayleigh's faster, for n = 2 and 3."""
+    oh = np.array([1e-5, 1e-4, 1e-3])
+    for n in (2, 3):
+        modes = np.array([viscous_mode(o, n) for o in oh])
+        lamb = np.array([lamb_rate(1.0, 1.0, o, n) for o in oh])
+        gap_beta = np.abs(modes[:, 1] / lamb - 1.0)
+        gap_omega = np.abs(modes[:, 0] / rayleigh_omega(1.0, 1.0, 1.0, n) - 1.0)
+        assert gap_beta[0] < 5e-3 and gap_omega[0] < 1e-6, (n, gap_beta, gap_omega)
+        assert np.polyfit(np.log(oh), np.log(gap_beta), 1)[0] == pytest.approx(0.5, abs=0.05)
+        assert np.polyfit(np.log(oh), np.log(gap_omega), 1)[0] > 1.2
+
+
+def test_is_a_bad_ohnesorge_refused():
+    with pytest.raises(InputError, match="ohnesorge = 1e-07 is not allowed"):
+        viscous_mode(1e-7)
+
+
 def _revolved_volume(x: np.ndarray) -> float:
     """Volume [m³] of the polyline x (top to bottom pole) turned about the axis (Pappus)."""
     a, b = x[:-1], x[1:]
@@ -109,21 +131,27 @@ def coarse():
 
 @pytest.mark.slow
 def test_is_the_frequency_rayleighs(coarse):
-    """Both solvers within 1 % of Rayleigh, and within 0.5 % of each other."""
+    """Both solvers within 1 % of Rayleigh (the issue's test) and 0.5 % of the exact viscous
+    mode, and within 0.5 % of each other."""
     for solver, r in coarse.items():
         assert abs(r["frequency_error"]) < 0.01, (solver, r["frequency_error"])
+        assert abs(r["frequency_error_viscous"]) < 5e-3, (solver, r["frequency_error_viscous"])
     assert coarse["nem"]["omega"] == pytest.approx(coarse["fem-mini"]["omega"], rel=5e-3)
 
 
 @pytest.mark.slow
-def test_is_the_mini_damping_near_lambs(coarse):
-    """MINI's fitted rate within 10 % of Lamb's: the bound this method meets on 100 nodes, not
-    the issue's 5 % (docs/capillarity.md: NEM's rate is far above it and converges)."""
-    assert abs(coarse["fem-mini"]["damping_error"]) < 0.10, coarse["fem-mini"]["damping_error"]
+def test_is_the_mini_damping_the_viscous_modes(coarse):
+    """MINI's fitted rate within 2 % of the exact viscous mode's. Not within the issue's 5 % of
+    Lamb's: at this Oh Lamb's limit itself is further than that from the exact rate
+    (``test_does_the_viscous_mode_tend_to_rayleigh_and_lamb``, docs/capillarity.md)."""
+    r = coarse["fem-mini"]
+    assert abs(r["damping_error_viscous"]) < 0.02, r["damping_error_viscous"]
 
 
 @pytest.mark.slow
-def test_does_the_nem_damping_converge_to_lambs(coarse):
-    """NEM's excess damping at least halves from about 100 to about 250 nodes."""
+def test_does_the_nem_damping_converge(coarse):
+    """NEM's excess damping over the exact viscous mode at least halves from about 100 to
+    about 250 nodes (it is far above the 5 % of the issue on both)."""
     fine = oscillating_drop("nem", 250)
-    assert 0.0 < fine["damping_error"] < 0.5 * coarse["nem"]["damping_error"], fine
+    excess = coarse["nem"]["damping_error_viscous"]
+    assert 0.0 < fine["damping_error_viscous"] < 0.5 * excess, (fine, excess)

@@ -5,14 +5,16 @@ A drop of volume 4πR³/3 released at rest from r(θ) = R(1 + ε P₂(cos θ)) /
 off the plate, inertia on. Linear theory: the shape mode decays as e^{−βt} cos(ωt + φ) with
 Rayleigh's frequency ω² = n(n − 1)(n + 2) γ/(ρR³) (Rayleigh, Proc. R. Soc. Lond. 29 (1879) 71)
 and, at small Ohnesorge number Oh = η/sqrt(ργR), Lamb's rate β = (n − 1)(2n + 1) ν/R² (Lamb,
-Hydrodynamics, 6th ed., §355); for n = 2, ω² = 8γ/(ρR³) and β = 5ν/R². The viscous shift of the
-frequency is of higher order in Oh and the amplitude's of order ε² (both well below 1 % for the
-study's Oh and ε). Measured: the equatorial radius (the nodes' largest r) at each step, fitted
-by c + A e^{−βt} cos(ωt + φ) (least squares), against ω and β. Not the polar radius: the pole
-node's discrete mean curvature ∂A_h/∂V_h is 3/(2R) on a sphere at any spacing (the polyline
-turned about the axis is a cone there), so the pole rings with a local wave that pollutes it
-(docs/capillarity.md). Studied by
-``verification.study_capillarity``; tested by ``tests/test_oscillating_drop.py``.
+Hydrodynamics, 6th ed., §355); for n = 2, ω² = 8γ/(ρR³) and β = 5ν/R². Both are limits
+Oh → 0: the exact linear viscous mode (``viscous_mode``) differs from Lamb's β at order Oh^{1/2}
+and from Rayleigh's ω at higher order, and the solvers are measured against it too (the
+amplitude's shift of the frequency is of order ε², negligible for the study's ε).
+
+Measured: the equatorial radius (the nodes' largest r) at each step, fitted by
+c + A e^{−βt} cos(ωt + φ) (least squares). Not the polar radius: the pole node's discrete mean
+curvature ∂A_h/∂V_h is 3/(2R) on a sphere at any spacing (the polyline turned about the axis
+is a cone there), so the pole rings with a local wave that pollutes it (docs/capillarity.md).
+Studied by ``verification.study_capillarity``; tested by ``tests/test_oscillating_drop.py``.
 """
 
 from __future__ import annotations
@@ -21,8 +23,10 @@ import time
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import curve_fit
+from scipy.optimize import curve_fit, fsolve
+from scipy.special import spherical_jn
 
+from nem.errors import InputError
 from nem.layout import spacing
 from nem.scene import load_scene
 from verification.report import REPO
@@ -35,6 +39,8 @@ MODE, AMPLITUDE, OHNESORGE, PERIODS = 2, 0.03, 0.02, 2.0
 #: capillary-wave time sqrt(ρΔ³/γ) of one spacing Δ; NEM on the coarsest drop of the study is
 #: not stable at a third of this count (``tests/test_oscillating_drop.py`` runs at it)
 STEPS_PER_PERIOD = 330
+#: the smallest Oh of ``viscous_mode``: |Im qR| ~ Oh^{-1/2} and j_n(qR) ~ e^{|Im qR|} overflows
+MIN_OHNESORGE = 1e-5
 
 
 def rayleigh_omega(radius: float, density: float, gamma: float, n: int = MODE) -> float:
@@ -45,6 +51,42 @@ def rayleigh_omega(radius: float, density: float, gamma: float, n: int = MODE) -
 def lamb_rate(radius: float, density: float, eta: float, n: int = MODE) -> float:
     """Lamb's weak-damping rate [1/s] of the amplitude: β = (n − 1)(2n + 1) ν/R²."""
     return float((n - 1) * (2 * n + 1) * eta / (density * radius**2))
+
+
+def _mode_determinant(s: complex, n: int, oh: float) -> complex:
+    """The determinant of the tangential- and normal-stress conditions (``viscous_mode``)."""
+    w2 = n * (n - 1) * (n + 2)
+    x = np.sqrt(-s / oh + 0j)
+    r1 = spherical_jn(n, x, derivative=True) / spherical_jn(n, x)
+    shear = x**2 * (-2.0 * r1 / x - 1.0 + 2.0 * (n * n + n - 1) / x**2)
+    normal_c = 2.0 * oh * n * (n + 1) * (x * r1 - 1.0) + (n + 1) * w2 / s
+    return 2.0 * (n - 1) * normal_c - shear * (s + 2.0 * oh * n * (n - 1) + w2 / s)
+
+
+def viscous_mode(ohnesorge: float, n: int = MODE) -> tuple[float, float]:
+    """(ω, β) of the exact linear viscous mode n of a free drop, in units of sqrt(γ/(ρR³)).
+
+    The perturbation ∝ e^{st} P_n(cos θ), s = −β + iω, is u = ∇(A r^n P_n) +
+    ∇×∇×(r C j_n(qr) P_n), q² = −s/ν, p = −ρ s A r^n P_n; zero shear stress and the normal
+    stress −p + 2η ∂u_r/∂r = −γ (n − 1)(n + 2) ζ/R² with s ζ = u_r at r = R give two equations in
+    (A, C) whose determinant vanishes (Chandrasekhar, Hydrodynamic and Hydromagnetic Stability,
+    1961, §98; Reid, Q. Appl. Math. 18 (1960) 86). Oh → 0 gives Rayleigh's ω and Lamb's β
+    (``tests/test_oscillating_drop.py``); the first correction to β is of order Oh^{1/2}.
+    """
+    if not MIN_OHNESORGE <= ohnesorge <= 1.0:
+        raise InputError(
+            f"ohnesorge = {ohnesorge!r} is not allowed: must be in [{MIN_OHNESORGE:g}, 1] "
+            "(below, j_n(qR) overflows; above, the mode is not a weakly damped oscillation)"
+        )
+    omega0 = np.sqrt(n * (n - 1) * (n + 2))
+
+    def parts(v):
+        d = _mode_determinant(v[0] + 1j * v[1], n, ohnesorge)
+        return [d.real, d.imag]
+
+    start = [-(n - 1) * (2 * n + 1) * ohnesorge, omega0]
+    re, im = fsolve(parts, start, xtol=1e-13)
+    return float(im), float(-re)
 
 
 def viscosity_for(ohnesorge: float, radius: float, density: float, gamma: float) -> float:
@@ -125,13 +167,16 @@ def oscillating_drop(
     steps_per_period: int = STEPS_PER_PERIOD,
 ) -> dict:
     """Step the deformed drop with ``solver`` for ``periods`` Rayleigh periods and fit its
-    equatorial radius: fitted ω and β, their relative errors against Rayleigh and Lamb, the history
+    equatorial radius: fitted ω and β, their relative errors against Rayleigh and Lamb and
+    against the exact linear viscous mode (``viscous_mode``, suffix ``_viscous``), the history
     (``t``, ``h``), the node count, the ring spacing R/K and the wall time."""
     from nem.registry import make_stepper
 
     omega0 = rayleigh_omega(RADIUS, DENSITY, GAMMA)
     eta = viscosity_for(ohnesorge, RADIUS, DENSITY, GAMMA)
     beta0 = lamb_rate(RADIUS, DENSITY, eta)
+    unit = np.sqrt(GAMMA / (DENSITY * RADIUS**3))
+    omega_v, beta_v = (unit * v for v in viscous_mode(ohnesorge))
     dt = 2.0 * np.pi / omega0 / steps_per_period
     steps = int(round(periods * steps_per_period))
     scene = drop_scene(nodes, dt, steps, eta=eta, amplitude=amplitude)
@@ -153,6 +198,10 @@ def oscillating_drop(
         "beta_lamb": beta0,
         "frequency_error": fit["omega"] / omega0 - 1.0,
         "damping_error": fit["beta"] / beta0 - 1.0,
+        "omega_viscous": omega_v,
+        "beta_viscous": beta_v,
+        "frequency_error_viscous": fit["omega"] / omega_v - 1.0,
+        "damping_error_viscous": fit["beta"] / beta_v - 1.0,
         "t": t,
         "h": h,
         "nodes": n_nodes,
@@ -171,19 +220,23 @@ def order(runs: list[dict], key: str) -> float:
 
 def plot_history(runs: dict[str, dict], plt):
     """Figure: each solver's equatorial radius / R against t / T (T the Rayleigh period), its
-    fitted damped cosine and the analytic curve (Rayleigh ω, Lamb β, the fit's offset and
-    start, the phase of a release at rest) of the last one."""
+    fitted damped cosine and the analytic curves (Rayleigh ω with Lamb β, and the exact viscous
+    mode; the last run's offset and start, the phase of a release at rest)."""
     fig, ax = plt.subplots(figsize=(7.5, 3.6))
     for solver, r in runs.items():
         period = 2.0 * np.pi / r["omega_rayleigh"]
         fit = (r["offset"], r["amplitude"], r["beta"], r["omega"], r["phase"])
         ax.plot(r["t"] / period, r["h"] / RADIUS, ".", ms=2, label=f"{solver} ({r['nodes']} nodes)")
         ax.plot(r["t"] / period, damped_cosine(r["t"], *fit) / RADIUS, "-", lw=0.8)
-    beta, omega, c = r["beta_lamb"], r["omega_rayleigh"], r["offset"]
-    tilt = beta / omega  # released at rest: e^{−βt}(cos ωt + (β/ω) sin ωt)
-    a = (r["h"][0] - c) * np.sqrt(1.0 + tilt**2)
-    exact = damped_cosine(r["t"], c, a, beta, omega, -np.arctan(tilt))
-    ax.plot(r["t"] / period, exact / RADIUS, "k:", lw=1.0, label="Rayleigh ω, Lamb β")
+    c = r["offset"]
+    for omega, beta, style, label in (
+        (r["omega_rayleigh"], r["beta_lamb"], "k:", "Rayleigh ω, Lamb β"),
+        (r["omega_viscous"], r["beta_viscous"], "k--", "exact viscous mode"),
+    ):
+        tilt = beta / omega  # released at rest: e^{−βt}(cos ωt + (β/ω) sin ωt)
+        a = (r["h"][0] - c) * np.sqrt(1.0 + tilt**2)
+        exact = damped_cosine(r["t"], c, a, beta, omega, -np.arctan(tilt))
+        ax.plot(r["t"] / period, exact / RADIUS, style, lw=0.9, label=label)
     ax.set_xlabel("t / T, T = 2π/ω_Rayleigh")
     ax.set_ylabel("equatorial radius / R")
     ax.grid(alpha=0.3)

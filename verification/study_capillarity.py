@@ -202,7 +202,9 @@ def oscillating(report) -> None:
         f"/ c, ε = {osc.AMPLITUDE:g}, no gravity, stepped {osc.PERIODS:g} Rayleigh periods at "
         f"{osc.STEPS_PER_PERIOD} steps a period. The equatorial radius is fitted by "
         "c + A e^{−βt} cos(ωt + φ); ω against Rayleigh ω² = 8γ/(ρR³), β against Lamb 5ν/R² "
-        "(module doc of verification.oscillating_drop). Errors are relative, signed."
+        "(module doc of verification.oscillating_drop), and both against the exact linear "
+        "viscous mode (Chandrasekhar–Reid, `viscous_mode`), which Lamb's and Rayleigh's are "
+        "the Oh → 0 limits of. Errors are relative, signed."
     )
     rows, last = [], {}
     for solver in OSCILLATING:
@@ -210,25 +212,36 @@ def oscillating(report) -> None:
         key = f"capillarity.oscillating.{solver}"
         for r in runs:
             rows.append([solver, r["nodes"], r["frequency_error"], r["damping_error"]])
+            rows[-1] += [r["frequency_error_viscous"], r["damping_error_viscous"]]
             rows[-1] += [r["residual"], r["wall_s"]]
         fine = runs[-1]
         last[solver] = fine
         report.figure(f"{key}.nodes", fine["nodes"])
         report.figure(f"{key}.frequency_error", fine["frequency_error"])
         report.figure(f"{key}.damping_error", fine["damping_error"])
+        report.figure(f"{key}.frequency_error_viscous", fine["frequency_error_viscous"])
+        report.figure(f"{key}.damping_error_viscous", fine["damping_error_viscous"])
         report.figure(f"{key}.wall_s", sum(r["wall_s"] for r in runs))
         if len(runs) > 1:
-            report.figure(f"{key}.frequency_order", osc.order(runs, "frequency_error"))
-            report.figure(f"{key}.damping_order", osc.order(runs, "damping_error"))
+            for name in ("frequency_error", "damping_error"):
+                for ref in (name, f"{name}_viscous"):
+                    order_key = ref.replace("_error", "_order")
+                    report.figure(f"{key}.{order_key}", osc.order(runs, ref))
     gap = last["nem"]["omega"] / last["fem-mini"]["omega"] - 1.0
     report.figure("capillarity.oscillating.nem_vs_fem_frequency", gap)
-    headers = ["solver", "nodes", "ω / ω_Rayleigh − 1", "β / β_Lamb − 1", "fit rms / A", "wall s"]
+    headers = ["solver", "nodes", "ω / ω_Rayleigh − 1", "β / β_Lamb − 1"]
+    headers += ["ω / ω_viscous − 1", "β / β_viscous − 1", "fit rms / A", "wall s"]
+    omega, beta = osc.viscous_mode(osc.OHNESORGE)  # units sqrt(γ/(ρR³)): R = ρ = γ = 1
+    shift = omega / osc.rayleigh_omega(1.0, 1.0, 1.0) - 1.0
+    report.figure("capillarity.oscillating.viscous_frequency_shift", shift)
+    shift = beta / osc.lamb_rate(1.0, 1.0, osc.OHNESORGE) - 1.0
+    report.figure("capillarity.oscillating.viscous_damping_shift", shift)
     report.table(headers, rows)
     fig = osc.plot_history(last, plt)
     report.plot(
         fig,
         "capillarity_oscillating.png",
         "Oscillating drop: equatorial radius (dots), the fitted damped cosine (lines) and the "
-        "analytic curve with Rayleigh's ω and Lamb's β (dotted).",
+        "analytic curves: Rayleigh's ω with Lamb's β (dotted), the exact viscous mode (dashed).",
     )
     plt.close(fig)
