@@ -14,7 +14,11 @@ surface stretches (long edges) and its axis compresses (short ones). Before each
   the plate and the axis a straight line, elsewhere a change of volume;
 - a free-surface vertex beside a contact vertex that has rolled past it and is lower than the
   NEM's CONTACT_LAND_SPACINGS S lands on the plate at the radius that keeps the volume
-  (``nem.solver.contact.contact_line_landings``, the cloud's rule);
+  (``nem.solver.contact.contact_line_landings``, the cloud's rule); the contact vertex it
+  passed is removed when the landing is within CROWD_SPACINGS S of it
+  (``nem.solver.contact.crowds_contact``, the cloud's rule: on a straight stretch, as a split
+  edge leaves, the volume-keeping radius is the contact vertex's own, and two coinciding
+  vertices would give gmsh a zero-area triangle; ``tests/test_resample.py``);
 - the volume the removals changed is put back by ``nem.solver.volume.restore_volume`` (the
   free-surface vertices off the plate, uniform weights along the volume gradient), so the remesh
   changes no volume to round-off (``tests/test_resample.py``).
@@ -31,7 +35,7 @@ from skfem import MeshTri
 
 from fem_baseline.quality import signed_areas
 from nem.solver.cloud import ON_FREE, film_thickness
-from nem.solver.contact import contact_line_landings
+from nem.solver.contact import contact_line_landings, crowds_contact
 from nem.solver.volume import polygon_volume, restore_volume
 
 __all__ = ["LAYERS", "Polygon", "SizeRule", "mesh_polygon", "resampled"]
@@ -139,8 +143,8 @@ def resampled(
     volume = poly.volume()
     size = rule.sizes(mesh, poly, poly.xy)
     plate = on_plate[poly.ends[0]].copy()
-    poly = _landed(poly, plate, size)
-    pieces = [_resampled_loop(poly, loop, size, plate) for loop in poly.loops]
+    poly, retired = _landed(poly, plate, size)
+    pieces = [_resampled_loop(poly, loop, size, retired) for loop in poly.loops]
     loops, start = [], 0
     for piece in pieces:
         loops.append(np.arange(start, start + len(piece)))
@@ -162,15 +166,16 @@ def resampled(
     return replace(new, size=rule.sizes(mesh, poly, new.xy)), new_plate, float(change)
 
 
-def _resampled_loop(poly: Polygon, loop: NDArray, size: NDArray, plate: NDArray) -> NDArray:
-    """Rows (i, j, m, n) of the new vertices of one loop (``resampled``): short runs merged,
-    then long edges between two old neighbours split into n equal pieces."""
+def _resampled_loop(poly: Polygon, loop: NDArray, size: NDArray, retired: NDArray) -> NDArray:
+    """Rows (i, j, m, n) of the new vertices of one loop (``resampled``): the ``retired``
+    contact vertices (not corners) and short runs removed, then long edges between two old
+    neighbours split into n equal pieces."""
     tags = poly.tags[loop]
     corner = tags != np.roll(tags, 1)
     if not corner.any():
         corner[0] = True
     xy = poly.xy[loop]
-    kept = list(range(len(loop)))
+    kept = [k for k in range(len(loop)) if corner[k] or not retired[loop[k]]]
     for _ in range(8):  # passes until no vertex is removed (each removes at most every other)
         out, removed, last_removed = [], False, True
         for pos, k in enumerate(kept):
@@ -197,16 +202,19 @@ def _resampled_loop(poly: Polygon, loop: NDArray, size: NDArray, plate: NDArray)
     return np.array(rows, dtype=np.int64)
 
 
-def _landed(poly: Polygon, plate: NDArray, size: NDArray) -> Polygon:
+def _landed(poly: Polygon, plate: NDArray, size: NDArray) -> tuple[Polygon, NDArray]:
     """``poly`` with the free vertices past a contact vertex, and low enough, on the plate
-    (module doc); ``plate`` is updated in place, their edges on the plate tagged so."""
+    (module doc); ``plate`` is updated in place, their edges on the plate tagged so. Also
+    returns which vertices are retired: the contact vertices a landing crowds."""
     domain = SimpleNamespace(boundary_edges=poly.edges())  # what the cloud's rule reads
-    x, _, u = contact_line_landings(poly.xy, domain, plate, size)
+    x, c, u = contact_line_landings(poly.xy, domain, plate, size)
+    retired = np.zeros(len(poly.xy), dtype=bool)
     if not x.size:
-        return poly
+        return poly, retired
+    retired[c[crowds_contact(u, poly.xy[c, 0], size[c])]] = True
     xy, tags = poly.xy.copy(), poly.tags.copy()
     xy[x] = np.column_stack([u, np.zeros(x.size)])
     plate[x] = True
     for loop in poly.loops:
         tags[loop[plate[loop] & plate[np.roll(loop, -1)]]] = "plate"
-    return replace(poly, xy=xy, tags=tags)
+    return replace(poly, xy=xy, tags=tags), retired

@@ -7,14 +7,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from numpy.typing import NDArray
 from skfem import MeshTri
 
 from fem_baseline.mesh import mesh_profile
-from fem_baseline.quality import signed_areas
+from fem_baseline.quality import mesh_quality, signed_areas
 from fem_baseline.remesh import boundary_loops
-from fem_baseline.resample import MERGE, SPLIT, SizeRule, mesh_polygon, resampled
+from fem_baseline.resample import MERGE, SPLIT, Polygon, SizeRule, mesh_polygon, resampled
 from fem_baseline.surface import landed, volume_restored
 from fem_baseline.transfer import integral_p1
+from nem.solver.contact import CROWD_SPACINGS
 
 R, H = 3e-3, 1e-3
 
@@ -169,3 +171,44 @@ def test_volume_corrected_is_each_steps_volume_as_the_clouds():
     assert 0.0 < abs(total) < 0.05
     long_run = LongRun("remesh", "remesh", "fem-p2p1", 7.0, "ok", None, list(records), 0.0, {})
     assert long_run.share("volume_corrected") == pytest.approx(total, rel=1e-12)
+
+
+def _rolled_wedge(delta: float) -> tuple[MeshTri, NDArray]:
+    """A contact line at r = 1 whose rolled free vertex (1.05, 0.02 − ``delta``) lies ``delta``
+    below the chord from the contact vertex to the next free vertex, as a split edge leaves it
+    (the quick impact of ``verification/study_impact``): landing it where the volume is kept
+    puts it next to the contact vertex. Meshed by ``remesh``; returns the mesh, plate flags."""
+    from fem_baseline.remesh import remesh
+
+    plate = [(r, 0.0) for r in (0.0, 0.2, 0.4, 0.6, 0.8, 1.0)]
+    free = [(1.05, 0.02 - delta), (1.1, 0.04), (1.0, 0.5), (0.5, 0.55), (0.0, 0.6)]
+    xy = np.array(plate + free + [(0.0, 0.4), (0.0, 0.2)])
+    n = len(xy)
+    tags = np.array(["plate"] * 5 + ["free"] * 6 + ["axis"] * 2, dtype=object)
+    ids = np.arange(n)
+    size = np.full(n, 0.2)
+    poly = Polygon(xy, [ids], np.vstack([ids, ids]), np.zeros(n), tags, size)
+    mesh = remesh(None, poly).mesh
+    return mesh, np.arange(mesh.nvertices) < len(plate)
+
+
+@pytest.mark.parametrize("delta", [1e-9, 1e-5])
+def test_landing_beside_the_contact_vertex_retires_it(delta):
+    """A landing within CROWD_SPACINGS target sizes of the contact vertex removes that vertex
+    (the cloud's rule): no two polygon vertices nearly coincide (two at a distance d force an
+    angle of about d / S), so the remeshed triangles keep the smallest angle of a quality mesh
+    of a polygon with no corner sharper than 80°, and the volume is kept."""
+    pytest.importorskip("gmsh")
+    from fem_baseline.remesh import remesh
+
+    mesh, plate = _rolled_wedge(delta)
+    poly = mesh_polygon(mesh, boundary_loops(mesh))
+    new, on_plate, _ = resampled(mesh, poly, SizeRule(0.4, mesh.nvertices), plate)
+    assert np.any(on_plate & (new.xy[:, 0] > 1.0))  # the rolled vertex landed past r = 1
+    e = new.edges()
+    length = np.linalg.norm(new.xy[e[:, 1]] - new.xy[e[:, 0]], axis=1)
+    assert length.min() > CROWD_SPACINGS * new.size.min()
+    out = remesh(mesh, new)
+    assert signed_areas(out.mesh.p, out.mesh.t).min() > 0.0
+    assert mesh_quality(out.mesh.p, out.mesh.t).min_angle_deg > 15.0
+    assert abs(_volume(out.mesh) / _volume(mesh) - 1.0) < 1e-10

@@ -22,7 +22,7 @@ from nem.geometry.polygon import crosses_itself, small_pockets
 from nem.interp import sibson
 from nem.scene.schema import NemOptions
 from nem.solver import cloud
-from nem.solver.contact import CROWD_SPACINGS, contact_line_landings
+from nem.solver.contact import contact_line_landings, crowds_contact
 from nem.solver.inertia import VelocityHistory
 from nem.solver.timestep import RETRY_FACTOR
 from nem.solver.volume import polygon_volume
@@ -296,7 +296,7 @@ class CloudEdits:
         nodes[x] = np.column_stack([u, np.zeros(len(x))])
         on_plate[x] = True
         record = {"n_contact": len(x), "volume_contact": polygon_volume(nodes, edges) - before}
-        close = np.abs(u - nodes[c, 0]) < CROWD_SPACINGS * self.spacing
+        close = crowds_contact(u, nodes[c, 0], self.spacing)
         retired = c[close & ~state.on_axis[c]]
         return replace(state, nodes=nodes, on_plate=on_plate), retired, record
 

@@ -133,6 +133,15 @@ def contact_line_landings(
     return np.asarray(x, dtype=np.intp), np.asarray(c, dtype=np.intp), np.asarray(u)
 
 
+def crowds_contact(u: NDArray, r_contact: NDArray, spacing: NDArray | float) -> NDArray:
+    """Whether a node landing at radius ``u`` lands closer than CROWD_SPACINGS ``spacing`` to
+    its contact node at ``r_contact``: the two would nearly coincide (on a straight stretch of
+    surface the volume-keeping radius is the contact node's own), so the contact node, now
+    between two plate nodes, is removed and the landed node is the contact node.
+    """
+    return np.abs(np.asarray(u) - r_contact) < CROWD_SPACINGS * np.asarray(spacing)
+
+
 def _volume_keeping_radius(a: NDArray, x: NDArray, b: NDArray) -> float | None:
     """The root u nearest r_x of ∫_(a, (u, 0), b) r dA = ∫_(a, x, b) r dA (None if none).
 
