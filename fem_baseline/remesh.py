@@ -34,6 +34,9 @@ from nem.errors import BlowUp
 
 __all__ = ["Remeshed", "boundary_loops", "remesh"]
 
+#: height over longest edge below which a remeshed triangle is flat to round-off (far below the
+#: sharpest corner a film's polygon has); ``_refuse_flat`` stops the run naming it
+FLAT = 1e-8
 #: gmsh's 2-D algorithm number for Frontal–Delaunay (best triangle quality of its mesh generators)
 FRONTAL_DELAUNAY = 6
 
@@ -180,8 +183,24 @@ def remesh(mesh: MeshTri, poly: Polygon | None = None) -> Remeshed:
         triangles = triangles[[0, 2, 1]]  # gmsh's orientation: make it counter-clockwise
     if np.any(signed_areas(points.T, triangles) <= 0):
         raise BlowUp("remesh: gmsh returned an inverted triangle")
+    _refuse_flat(points, triangles)
     new = MeshTri(np.ascontiguousarray(points.T), np.ascontiguousarray(triangles), sort_t=False)
     return Remeshed(_tagged(new, poly), poly.ends, poly.s)
+
+
+def _refuse_flat(points: NDArray, triangles: NDArray) -> None:
+    """Raise ``BlowUp`` naming the flattest triangle if its height is below FLAT of its longest
+    edge: a polygon with coinciding or collinear vertices, whose P2–P1 system is singular."""
+    corners = points[triangles]  # (3, m, 2)
+    longest = np.max(np.linalg.norm(corners - np.roll(corners, 1, axis=0), axis=2), axis=0)
+    height = 2.0 * signed_areas(points.T, triangles) / longest
+    k = int(np.argmin(height / longest))
+    if height[k] < FLAT * longest[k]:
+        where = ", ".join(f"({r:.6g}, {z:.6g})" for r, z in corners[:, k])
+        raise BlowUp(
+            f"remesh: a flat triangle at {where} m (height {height[k]:.3g} m, longest edge "
+            f"{longest[k]:.3g} m): the boundary polygon has coinciding or collinear vertices"
+        )
 
 
 def _tagged(new: MeshTri, poly: Polygon) -> MeshTri:
