@@ -21,11 +21,23 @@ from collections.abc import Callable
 import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
-from skfem import BilinearForm, CellBasis, ElementTriP1, ElementVector, LinearForm, asm
+from skfem import (
+    Basis,
+    BilinearForm,
+    CellBasis,
+    ElementTriP1,
+    ElementVector,
+    LinearForm,
+    MeshTri,
+    asm,
+)
 
+from fem_baseline.pairs import Pair
+from fem_baseline.stokes import StokesSolution
+from nem.linalg import NO_SOLVE_RECORD
 from nem.solver.inertia import VelocityHistory, bdf_coefficients
 
-__all__ = ["inertia_system", "kinetic_energy", "mass", "uniform_velocity"]
+__all__ = ["inertia_system", "initial_state", "kinetic_energy", "mass", "uniform_velocity"]
 
 
 @BilinearForm
@@ -82,6 +94,22 @@ def inertia_system(
 def uniform_velocity(vb: CellBasis, velocity_z: float) -> NDArray:
     """DOFs of v = (0, velocity_z) in the basis (L² projection: exact, constants are in it)."""
     return vb.project(lambda x: np.stack([0.0 * x[0], velocity_z + 0.0 * x[0]]))
+
+
+def initial_state(
+    mesh: MeshTri, pair: Pair, velocity_z: float, on_plate: NDArray[np.bool_]
+) -> StokesSolution:
+    """Step 0 of an inertial run: the uniform velocity (0, ``velocity_z``), zero on the plate
+    vertices and the plate facets. The velocity is the initial condition, not a solve; no
+    pressure is computed (0)."""
+    vb = Basis(mesh, pair.velocity_element, intorder=pair.intorder)
+    pb = vb.with_element(pair.pressure)
+    u = uniform_velocity(vb, velocity_z)
+    u[vb.nodal_dofs[:, on_plate].ravel()] = 0.0
+    if "plate" in mesh.boundaries:
+        u[vb.get_dofs("plate").all()] = 0.0
+    info = {"pressure_null_space": 0, "residual": 0.0, "assembly_time": 0.0, "solve_time": 0.0}
+    return StokesSolution(pair, vb, pb, u, np.zeros(pb.N), "ok", info | NO_SOLVE_RECORD)
 
 
 def kinetic_energy(solution, density: float) -> float:

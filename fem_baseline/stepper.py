@@ -8,7 +8,8 @@ step (``nem.errors.StepRejected``, the state restored), which stops a fixed-Δt 
 adaptive one retry smaller until ``time.dt_min``; the mesh quality is recorded every step. With
 ``fem.remesh`` the domain is remeshed (``fem_baseline.remesh``, its boundary resampled to a size
 that follows the film, ``fem_baseline.resample``) when the step's mesh falls below
-``fem.remesh_min_angle``, and before a move that would invert a triangle is given up; a (and
+``fem.remesh_min_angle``, and before a move that would invert a triangle is given up (a move
+that inverts one on the new mesh too is taken in two halves, up to MAX_HALVINGS times); a (and
 with inertia the velocity) is carried over (``fem_baseline.transfer``); each move restores the
 volume it started with (``fem_baseline.surface``; not in a window of a film, which exchanges
 fluid with the rest of it).
@@ -31,7 +32,7 @@ from numpy.typing import NDArray
 from skfem import Basis, MeshTri
 
 from fem_baseline import ale
-from fem_baseline.inertia import inertia_system, kinetic_energy, uniform_velocity
+from fem_baseline.inertia import inertia_system, initial_state, kinetic_energy
 from fem_baseline.mesh import mesh_profile, mesh_sphere
 from fem_baseline.pairs import get_pair
 from fem_baseline.quality import mesh_quality, signed_areas
@@ -45,7 +46,7 @@ from nem.errors import BlowUp
 from nem.geometry.boundary import edge_spacing, plate_and_axis
 from nem.geometry.delaunay import triangle_volumes
 from nem.io import Snapshot, header_for
-from nem.linalg import LINEAR_RECORD, NO_SOLVE_RECORD, LinearSolver
+from nem.linalg import LINEAR_RECORD, LinearSolver
 from nem.physics import kinematics, orientation
 from nem.scene import Scene
 from nem.solver.inertia import VelocityHistory
@@ -59,6 +60,8 @@ BOUNDARY_FLAGS: dict[str, int] = {"plate": 1, "axis": 2, "free": 4, "lateral": 8
 #: the threshold allows no better) is remeshed again once its smallest angle has fallen by this
 #: factor below what that remesh reached, not at every step
 REPEAT_FACTOR = 0.9
+#: the most times ``fem.remesh`` halves a move that inverts a triangle on a fresh mesh
+MAX_HALVINGS = 6
 #: the step record of ``fem.remesh``: count, most vertices a remesh gave, the volume this step's
 #: move correction put back (``fem_baseline.surface``), total wall time [s], the last
 #: transfer's relative changes of ∫a dV (largest component, against ∫ tr a dV) and of the
@@ -149,7 +152,10 @@ class FemStepper:
         With inertia the first call sets the initial state instead (no solve).
         """
         if self.scene.inertia.enabled and self.history is None:
-            self.solution = self._initial_state()
+            self.solution = initial_state(
+                self.mesh, self.pair, self.scene.initial.velocity_z, self.on_plate
+            )
+            self.history = VelocityHistory(self.solution.u)
         else:
             self.solution = self._solve(self.mesh, self.a)
         if self.scene.time.position_update == "ab2":
@@ -188,20 +194,34 @@ class FemStepper:
         step_or_restore(self, _STATE, self._step, dt)
 
     def _step(self, dt: float) -> None:
-        remesh = self.scene.fem.remesh
-        count, on_plate = self.step_count, self.on_plate
-        try:
-            self._ale_step(dt)
-        except _Inverted:
-            if not remesh:
-                raise
-            self.step_count, self.on_plate = count, on_plate  # the move's only changes
+        if not self.scene.fem.remesh:
+            return self._ale_step(dt)
+        self._followed(dt, self.step_count, 0)
+
+    def _followed(self, dt: float, count: int, halvings: int) -> None:
+        """``fem.remesh``'s moves over ``dt``: a move; if it inverts a triangle, a remesh and the
+        move again; if that inverts too, two of dt/2 (``step_count`` stays the driver's). x + Δt v
+        keeps a triangle's orientation if ‖Δt ∇v‖₂ < 1 on it (v linear there), whatever its shape:
+        past that strain per step (a contact line) a remesh cannot help, halving can."""
+        for attempt in ("move", "remeshed"):
+            self.step_count, on_plate = count, self.on_plate
+            try:
+                self._ale_step(dt)
+                break
+            except _Inverted as exc:
+                self.step_count, self.on_plate = count, on_plate  # the move's only changes
+                if attempt == "move":
+                    self._remesh()
+                elif halvings == MAX_HALVINGS:
+                    why = f"{exc.reason}, also on a new mesh and in moves of Δt/{2**halvings}"
+                    raise _Inverted(why) from exc
+                else:
+                    for _ in range(2):
+                        self._followed(0.5 * dt, count, halvings + 1)
+                    return
+        q = mesh_quality(self.mesh.p, self.mesh.t).min_angle_deg
+        if q < self.scene.fem.remesh_min_angle and q < REPEAT_FACTOR * self.remesh_quality:
             self._remesh()
-            self._ale_step(dt)
-        if remesh:
-            q = mesh_quality(self.mesh.p, self.mesh.t).min_angle_deg
-            if q < self.scene.fem.remesh_min_angle and q < REPEAT_FACTOR * self.remesh_quality:
-                self._remesh()
 
     def _ale_step(self, dt: float) -> None:
         self.step_count += 1
@@ -298,10 +318,12 @@ class FemStepper:
         return self._checked(new), w
 
     def _checked(self, mesh: MeshTri) -> MeshTri:  # raise _Inverted if a triangle inverts
-        n_bad = int(np.sum(signed_areas(mesh.p, mesh.t) <= 0))
-        if not n_bad:
+        bad = np.flatnonzero(signed_areas(mesh.p, mesh.t) <= 0)
+        if not bad.size:
             return mesh
-        raise _Inverted(f"inverted element at step {self.step_count} ({n_bad} triangles)")
+        r, z = mesh.p[:, mesh.t[:, bad[0]]].mean(axis=1)
+        at = f"{bad.size} triangles, the first at (r, z) = ({r:.4g}, {z:.4g}) m"
+        raise _Inverted(f"inverted element at step {self.step_count} ({at})")
 
     def _remesh(self) -> None:
         """Remesh the current domain (its boundary resampled, the volume kept), carry a, the plate
@@ -345,27 +367,6 @@ class FemStepper:
             "remesh_resample_volume": resample_change,
             "remesh_vertices_max": max(r["remesh_vertices_max"], int(new.nvertices)),
         }
-
-    def _initial_state(self) -> StokesSolution:
-        """Step 0 of an inertial run: the scene's uniform velocity, zero on plate vertices.
-
-        The velocity is the initial condition, not a solve; no pressure is computed (0).
-        """
-        vb = Basis(self.mesh, self.pair.velocity_element, intorder=self.pair.intorder)
-        pb = vb.with_element(self.pair.pressure)
-        u = uniform_velocity(vb, self.scene.initial.velocity_z)
-        u[vb.nodal_dofs[:, self.on_plate].ravel()] = 0.0
-        if "plate" in self.mesh.boundaries:
-            u[vb.get_dofs("plate").all()] = 0.0
-        self.history = VelocityHistory(u)
-        info = {
-            "pressure_null_space": 0,
-            "residual": 0.0,
-            "assembly_time": 0.0,
-            "solve_time": 0.0,
-            **NO_SOLVE_RECORD,
-        }
-        return StokesSolution(self.pair, vb, pb, u, np.zeros(pb.N), "ok", info)
 
     def _inertia(self, w: NDArray, dt: float, scheme: str | None = None):
         """The inertia hook of ``solve_stokes`` for a step ``dt`` with mesh velocity ``w``."""

@@ -1,0 +1,43 @@
+"""ALE P2–P1 with remeshing follows the quick impact of ``verification/study_impact`` (200
+vertices, Δt = 40 µs) through its contact-line landings (fem_baseline/resample.py, remesh.py,
+stepper.py; docs/ale_remesh.md): every step is taken, no triangle is flat, the volume is kept."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("gmsh")
+
+from fem_baseline.quality import signed_areas  # noqa: E402
+from fem_baseline.remesh import FLAT  # noqa: E402
+from fem_baseline.stepper import FemStepper  # noqa: E402
+from fem_baseline.surface import mesh_volume  # noqa: E402
+from nem.scene import load_scene  # noqa: E402
+
+SCENE = Path(__file__).resolve().parents[1] / "scenes" / "drop_impact.toml"
+#: past the steps where a rolled vertex lands beside its contact vertex (17) and where the
+#: strain of one step at the contact line inverts a fresh mesh (17, 24)
+STEPS = 25
+
+
+def _flatness(mesh) -> float:
+    """The smallest height over longest edge of ``mesh``'s triangles (0: a flat one)."""
+    corners = mesh.p[:, mesh.t]  # (2, 3, m)
+    longest = np.max(np.linalg.norm(corners - np.roll(corners, 1, axis=1), axis=0), axis=0)
+    return float(np.min(2.0 * signed_areas(mesh.p, mesh.t) / longest**2))
+
+
+def test_quick_impact_keeps_the_triangles_and_the_volume():
+    over = {"fem.remesh": True, "geometry.nodes": 200, "time.dt": 4e-5, "output.vtk": False}
+    scene = load_scene(SCENE).with_overrides(over)
+    stepper = FemStepper(scene, "fem-p2p1")
+    stepper.solve()
+    volume = mesh_volume(stepper.mesh)
+    for step in range(1, STEPS + 1):
+        stepper.advance(scene.time.dt)
+        mesh = stepper.mesh
+        assert stepper.step_count == step
+        assert _flatness(mesh) > FLAT, f"a flat triangle at step {step}"
+    assert stepper.remesh_record["n_remesh"] > 0
+    assert abs(mesh_volume(stepper.mesh) / volume - 1.0) < 1e-2
