@@ -31,6 +31,7 @@ from skfem import MeshTri
 from fem_baseline.quality import signed_areas
 from fem_baseline.resample import Polygon, mesh_polygon
 from nem.errors import BlowUp
+from nem.geometry.polygon import crossing_pairs
 
 __all__ = ["Remeshed", "boundary_loops", "remesh"]
 
@@ -170,6 +171,7 @@ def remesh(mesh: MeshTri, poly: Polygon | None = None) -> Remeshed:
     """
     if poly is None:
         poly = mesh_polygon(mesh, boundary_loops(mesh))
+    _refuse_crossing(poly)
     origin = poly.xy.min(axis=0)
     scale = float(np.ptp(poly.xy, axis=0).max())
     scaled = [(poly.xy[loop] - origin) / scale for loop in poly.loops]
@@ -186,6 +188,19 @@ def remesh(mesh: MeshTri, poly: Polygon | None = None) -> Remeshed:
     _refuse_flat(points, triangles)
     new = MeshTri(np.ascontiguousarray(points.T), np.ascontiguousarray(triangles), sort_t=False)
     return Remeshed(_tagged(new, poly), poly.ends, poly.s)
+
+
+def _refuse_crossing(poly: Polygon) -> None:
+    """Raise ``BlowUp`` naming two edges of ``poly`` that cross (gmsh cannot mesh it; any
+    crossing: ``nem.geometry.polygon.crossing_pairs`` at depth 0)."""
+    e = poly.edges()
+    i, j = crossing_pairs(poly.xy[e], depth=0.0)
+    if i.size:
+        edge = [", ".join(f"({r:.6g}, {z:.6g})" for r, z in poly.xy[e[k]]) for k in (i[0], j[0])]
+        raise BlowUp(
+            f"remesh: the boundary polygon crosses itself: {poly.tags[e[i[0], 0]]} edge "
+            f"{edge[0]} m and {poly.tags[e[j[0], 0]]} edge {edge[1]} m"
+        )
 
 
 def _refuse_flat(points: NDArray, triangles: NDArray) -> None:

@@ -146,3 +146,16 @@ def test_remeshed_drop_passes_where_the_plain_ale_inverts():
     assert last["t"] > plain.records[-1]["t"]
     assert last["n_remesh"] >= 1 and last["n_inverted"] == 0
     assert all(abs(r["remesh_volume_change"]) < 1e-12 for r in remeshed.records)
+
+
+def test_a_polygon_that_crosses_itself_is_refused_naming_its_edges():
+    """gmsh cannot mesh a self-crossing polygon: the remesh stops with the two edges."""
+    from fem_baseline.resample import Polygon
+    from nem.errors import BlowUp
+
+    xy = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]])  # a bow tie
+    ids = np.arange(4)
+    tags = np.array(["plate", "free", "free", "axis"], dtype=object)
+    poly = Polygon(xy, [ids], np.vstack([ids, ids]), np.zeros(4), tags, np.full(4, 0.3))
+    with pytest.raises(BlowUp, match=r"crosses itself: free edge \(1, 0\), \(0, 1\)"):
+        remesh(None, poly)

@@ -102,8 +102,13 @@ def overlapping_pairs(segments: NDArray) -> tuple[NDArray, NDArray]:
 
 
 def crosses_itself(segments: NDArray, depth: float = CROSSING_DEPTH) -> bool:
-    """Whether two of ``segments`` (b, 2, 2) that share no end point cross at a point interior
-    to both: each one's ends on either side of the other's line, farther from it than
+    """Whether two of ``segments`` (b, 2, 2) cross (:func:`crossing_pairs`)."""
+    return bool(crossing_pairs(segments, depth)[0].size)
+
+
+def crossing_pairs(segments: NDArray, depth: float = CROSSING_DEPTH) -> tuple[NDArray, NDArray]:
+    """The pairs (i, j) of ``segments`` (b, 2, 2) that share no end point and cross at a point
+    interior to both: each one's ends on either side of the other's line, farther from it than
     ``depth`` times that segment's length. Only pairs whose bounding boxes overlap are tested
     (:func:`overlapping_pairs`)."""
     i, j = overlapping_pairs(segments)
@@ -120,4 +125,5 @@ def crosses_itself(segments: NDArray, depth: float = CROSSING_DEPTH) -> bool:
         return (u * v < 0) & (np.abs(u) > depth) & (np.abs(v) > depth)
 
     proper = apart(_side(p, q, r), _side(p, q, s)) & apart(_side(r, s, p), _side(r, s, q))
-    return bool(np.any(proper & ~shared))
+    keep = proper & ~shared
+    return i[keep], j[keep]
