@@ -26,9 +26,10 @@ and linear-solver layer): ``pfem-p2p1`` (Taylor–Hood) or ``pfem-mini`` (P1 + b
   α-shape triangles of a spun film are slivers on which the AMG-preconditioned GMRES needs
   hundreds of iterations (or falls back to direct), so SuperLU stays the faster path far
   beyond the crossover measured on quality meshes (docs/pfem-speed.md).
-- Nodal velocity gradient: the lumped L² projection of the element gradients onto P1
+- Nodal velocity gradient: the consistent L² projection of the element gradients onto P1
   (``StokesSolution.velocity_gradient_at_vertices``), exact for a linear gradient (a quadratic
-  velocity) where an area-weighted mean of element gradients is not.
+  velocity) at every vertex, the plate's and the free surface's too, where a lumped projection
+  or an area-weighted mean of element gradients is not (``tests/test_fem_gradient.py``).
 
 References
 ----------

@@ -23,6 +23,7 @@ from numpy.typing import NDArray
 from scipy.sparse.linalg import splu
 from skfem import (
     Basis,
+    BilinearForm,
     CellBasis,
     ElementTriP1,
     ElementTriP2,
@@ -50,6 +51,12 @@ _RESIDUAL_TOL = 1e-8
 # Polynomial degree k each pair's velocity reproduces (the bubble of MINI adds none): the velocity
 # L² error is O(h^(k+1)), the scale the Krylov tolerance is tied to.
 _VELOCITY_DEGREE = {"fem-p1p0": 1, "fem-p1p0-stab": 1, "fem-p2p1": 2, "fem-mini": 1}
+
+
+@BilinearForm
+def _p1_mass(u, v, w):
+    """∫ u v dΩ (unweighted: the projection of ``velocity_gradient_at_vertices``)."""
+    return u * v
 
 
 @dataclass(frozen=True)
@@ -120,21 +127,22 @@ class StokesSolution:
     def velocity_gradient_at_vertices(self) -> NDArray[np.float64]:
         """(∂u_r/∂r, ∂u_r/∂z, ∂u_z/∂r, ∂u_z/∂z) at the vertices, shape (n, 4).
 
-        Lumped L2 projection onto P1: g_i = ∫ g φ_i dΩ / ∫ φ_i dΩ (exact for linear g when the
-        velocity is P2; the area-weighted mean of the element gradients when it is P1).
+        Consistent L² projection onto P1, M g = ∫ ∇u φ_i dΩ with M the P1 mass: exact for a
+        gradient that is linear (a P2 velocity that is quadratic) at every vertex, those on the
+        boundary too, where the lumped projection ∫ g φ_i / ∫ φ_i is not (it reads the gradient
+        about a third of an element inside: the wall shear of a film). Tested in
+        ``tests/test_fem_gradient.py``.
         """
         vb = self.velocity_basis
         grad = vb.interpolate(self.u).grad
         p1 = vb.with_element(ElementTriP1())
         comps = np.stack([grad[0][0], grad[0][1], grad[1][0], grad[1][1]])
-        out = np.zeros((4, self.mesh.nvertices))
-        den = np.zeros(self.mesh.nvertices)
+        load = np.zeros((4, self.mesh.nvertices))
         for i, phi in enumerate(p1.basis):
             wphi = np.asarray(phi[0]) * p1.dx
-            np.add.at(den, p1.element_dofs[i], wphi.sum(axis=1))
             for c in range(4):
-                np.add.at(out[c], p1.element_dofs[i], (comps[c] * wphi).sum(axis=1))
-        return (out / den).T
+                np.add.at(load[c], p1.element_dofs[i], (comps[c] * wphi).sum(axis=1))
+        return splu(asm(_p1_mass, p1).tocsc()).solve(load.T)
 
     @property
     def cells(self) -> NDArray[np.float64]:
