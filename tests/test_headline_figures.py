@@ -63,16 +63,35 @@ def test_are_the_paper_drops_report_figures_what_the_code_gives():
 
 
 @pytest.mark.slow
-def test_does_the_paper_drop_agree_with_p2p1_within_both_discretisation_errors():
+@pytest.mark.parametrize(
+    "key",
+    [
+        "h_axis_end",
+        *(
+            pytest.param(
+                key,
+                marks=pytest.mark.xfail(
+                    strict=True,
+                    reason="P2-P1's extremes of a sit at the contact node, where the no-slip "
+                    "gradient is singular; its vertex gradient, exact at the plate (7d657a2), "
+                    "follows the singularity and the extremes drift like log h with refinement "
+                    "(NEM's cell-averaged gradient does not: its extremes are inside the plate), "
+                    "so the coarse-to-fine change bounds no error",
+                ),
+            )
+            for key in ("min_eig_a", "max_eig_a")
+        ),
+    ],
+)
+def test_does_the_paper_drop_agree_with_p2p1_within_both_discretisation_errors(key):
     # Two approximations of one quantity differ by at most the sum of their errors; each error
     # is bounded by the method's change from the coarse cloud/mesh (half the spacing) to the
-    # scene's, for a method that converges. Holds h_axis and a's eigenvalue extremes at step 30.
+    # scene's, for a method that converges. h_axis and a's eigenvalue extremes at step 30.
     nem, fem = _paper_drop("nem"), _paper_drop("fem-p2p1")
     nem_coarse = _paper_drop("nem", COARSE_NODES)
     fem_coarse = _paper_drop("fem-p2p1", COARSE_NODES)
-    for key in PAPER_KEYS:
-        bound = abs(nem[key] - nem_coarse[key]) + abs(fem[key] - fem_coarse[key])
-        assert abs(nem[key] - fem[key]) <= bound, (key, nem[key], fem[key], bound)
+    bound = abs(nem[key] - nem_coarse[key]) + abs(fem[key] - fem_coarse[key])
+    assert abs(nem[key] - fem[key]) <= bound, (key, nem[key], fem[key], bound)
 
 
 def test_is_the_flat_films_thinning_within_the_target_of_the_exact_ebp_solution():
