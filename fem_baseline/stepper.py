@@ -62,10 +62,10 @@ BOUNDARY_FLAGS: dict[str, int] = {"plate": 1, "axis": 2, "free": 4, "lateral": 8
 REPEAT_FACTOR = 0.9
 #: the most times ``fem.remesh`` halves a move that inverts a triangle on a fresh mesh
 MAX_HALVINGS = 6
-#: the step record of ``fem.remesh``: count, most vertices a remesh gave, the volume this step's
-#: move correction put back (``fem_baseline.surface``), total wall time [s], the last
-#: transfer's relative changes of ∫a dV (largest component, against ∫ tr a dV) and of the
-#: volume, and the resampling's change of volume before its correction
+#: the step record of ``fem.remesh``: count, most vertices a remesh gave, the volume the step's
+#: move corrections put back (``fem_baseline.surface``), total wall time [s], the last transfer's
+#: relative changes of ∫a dV (largest component, against ∫ tr a dV) and of the volume, and the
+#: resampling's change of volume before its correction
 NO_REMESH = {"n_remesh": 0, "remesh_vertices_max": 0, "volume_corrected": 0.0} | dict.fromkeys(
     ("remesh_s", "remesh_a_change", "remesh_volume_change", "remesh_resample_volume"), 0.0
 )
@@ -196,20 +196,21 @@ class FemStepper:
     def _step(self, dt: float) -> None:
         if not self.scene.fem.remesh:
             return self._ale_step(dt)
+        self.remesh_record = {**self.remesh_record, "volume_corrected": 0.0}
         self._followed(dt, self.step_count, 0)
 
     def _followed(self, dt: float, count: int, halvings: int) -> None:
         """``fem.remesh``'s moves over ``dt``: a move; if it inverts a triangle, a remesh and the
-        move again; if that inverts too, two of dt/2 (``step_count`` stays the driver's). x + Δt v
-        keeps a triangle's orientation if ‖Δt ∇v‖₂ < 1 on it (v linear there), whatever its shape:
-        past that strain per step (a contact line) a remesh cannot help, halving can."""
+        move again; if that inverts too, two of dt/2. x + Δt v keeps a triangle's orientation if
+        ‖Δt ∇v‖₂ < 1 on it, whatever its shape: past that (a contact line) only halving helps."""
         for attempt in ("move", "remeshed"):
-            self.step_count, on_plate = count, self.on_plate
+            on_plate, record = self.on_plate, self.remesh_record
+            self.step_count = count
             try:
                 self._ale_step(dt)
                 break
-            except _Inverted as exc:
-                self.step_count, self.on_plate = count, on_plate  # the move's only changes
+            except _Inverted as exc:  # undo the move's changes (its correction is in the record)
+                self.step_count, self.on_plate, self.remesh_record = count, on_plate, record
                 if attempt == "move":
                     self._remesh()
                 elif halvings == MAX_HALVINGS:
@@ -248,8 +249,8 @@ class FemStepper:
         if self.scene.fem.remesh and self.scene.geometry.lateral == "free":
             restored = volume_restored(self.mesh, new, self.on_plate)
             w = w + (restored.p - new.p).T / dt  # the mesh moves with the correction
-            change = mesh_volume(restored) - mesh_volume(new)  # this step's, as the cloud's
-            self.remesh_record = {**self.remesh_record, "volume_corrected": change}
+            net = self.remesh_record["volume_corrected"] + mesh_volume(restored) - mesh_volume(new)
+            self.remesh_record = {**self.remesh_record, "volume_corrected": net}  # summed by move
             new = self._checked(restored)
         if self.evolve_a:
             if adams:

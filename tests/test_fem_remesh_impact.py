@@ -41,3 +41,38 @@ def test_quick_impact_keeps_the_triangles_and_the_volume():
         assert _flatness(mesh) > FLAT, f"a flat triangle at step {step}"
     assert stepper.remesh_record["n_remesh"] > 0
     assert abs(mesh_volume(stepper.mesh) / volume - 1.0) < 1e-2
+
+
+def test_a_halved_steps_volume_record_sums_its_moves(monkeypatch):
+    """``volume_corrected`` of a step is what all the moves it took put back: a step taken in
+    halves (step 17 of the quick impact) records both, a refused move none."""
+    import fem_baseline.stepper as stepper_module
+
+    over = {"fem.remesh": True, "geometry.nodes": 200, "time.dt": 4e-5, "output.vtk": False}
+    scene = load_scene(SCENE).with_overrides(over)
+    stepper = FemStepper(scene, "fem-p2p1")
+    stepper.solve()
+    pending, taken = [], []  # corrections of the move under way; those of the moves taken
+    restore = stepper_module.volume_restored
+
+    def spy_restore(old, new, on_plate):
+        restored = restore(old, new, on_plate)
+        pending.append(mesh_volume(restored) - mesh_volume(new))
+        return restored
+
+    move = stepper._ale_step
+
+    def spy_move(dt):
+        pending.clear()
+        move(dt)  # a refused move raises: its correction is not taken
+        taken.extend(pending)
+
+    monkeypatch.setattr(stepper_module, "volume_restored", spy_restore)
+    monkeypatch.setattr(stepper, "_ale_step", spy_move)
+    most = 0
+    for _ in range(STEPS):
+        taken.clear()
+        stepper.advance(scene.time.dt)
+        most = max(most, len(taken))
+        assert stepper.remesh_record["volume_corrected"] == pytest.approx(sum(taken), abs=1e-30)
+    assert most >= 2  # a step was taken in halves
