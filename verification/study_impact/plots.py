@@ -154,15 +154,15 @@ def plot_history(report, plt, runs) -> None:
     plt.close(fig)
 
 
-def plot_reynolds(report, plt, sweep, followers: dict | None = None) -> None:
+def plot_reynolds(report, plt, sweep, followers: dict) -> None:
     """β_max over Re, log–log, with the Re^{1/5} slope; ``followers``: label → their sweeps."""
     fig, ax = plt.subplots(figsize=(5.5, 4), layout="constrained")
     re, b = np.array(sweep.reynolds), np.array(sweep.beta_max)
     ax.loglog(re, b, "o-", label="NEM")
     ax.loglog(re, b[-1] * (re / re[-1]) ** 0.2, "k--", label="∝ Re^{1/5}")
-    for label, other in (followers or {}).items():
+    for label, other in followers.items():
         ax.loglog(other.reynolds, other.beta_max, "s:", label=label)
-    for run in [*sweep.runs, *(r for other in (followers or {}).values() for r in other.runs)]:
+    for run in [*sweep.runs, *(r for other in followers.values() for r in other.runs)]:
         if run.status != "ok":  # stopped before its β_max: shown, not fitted
             ax.loglog([run.reynolds], [run.beta_max], "rx")
     ax.set_xlabel("Re = ρUR₀/η")
