@@ -76,7 +76,7 @@ def members(quick: bool, Np: float) -> list[LongRun]:
             f"spin_ensemble.np_{Np:g}.member_{k}",
             scene,
             "nem",
-            nodes=None if k == 0 else jittered(cloud, k, spacing),
+            nodes=jittered(cloud, k, spacing),
         )
         for k in (*range(1, count), 0)
     }
