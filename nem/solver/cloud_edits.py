@@ -22,7 +22,7 @@ from nem.geometry.polygon import crosses_itself, small_pockets
 from nem.interp import sibson
 from nem.scene.schema import NemOptions
 from nem.solver import cloud
-from nem.solver.contact import contact_line_landings, crowds_contact
+from nem.solver.contact import contact_line_landings, crowds_contact, plate_notches
 from nem.solver.inertia import VelocityHistory
 from nem.solver.timestep import RETRY_FACTOR
 from nem.solver.volume import polygon_volume
@@ -46,14 +46,15 @@ def cloud_record() -> dict:
     """What one step did to the cloud, and the volume change [m³] it split into: the move
     (the volume inside the last domain's boundary, carried: its triangles' signed volumes, so
     a triangle the move inverted counts negative), its correction (``time.volume_correction``), the
-    contact-line landings (zero but for round-off:
-    they keep the volume by construction), the removal, and the rest (the new α-shape keeps
+    contact-line landings (zero but for round-off: they keep the volume by construction) and
+    notch closures (``contact.plate_notches``), the removal, and the rest (the new α-shape keeps
     other triangles: re-triangulation, insertion, the changed spacing); nothing yet.
     """
     return {
         "n_inserted": 0,
         "n_removed": 0,
         "n_contact": 0,
+        "n_notch": 0,
         "volume_moved": 0.0,
         "volume_corrected": 0.0,
         "volume_contact": 0.0,
@@ -267,38 +268,55 @@ class CloudEdits:
     def advance_contact_line(
         self, state: NodeState, start_domain: AlphaShape
     ) -> tuple[NodeState, NDArray, dict]:
-        """Land the rolling nodes at the contact lines (``contact.contact_line_landings``).
+        """Land the rolling nodes at the contact lines (``contact.contact_line_landings``) and
+        close the notches of the boundary into the plate (``contact.plate_notches``).
 
         A landed node is a plate node and the new contact node. The old contact node, now
         between two plate nodes, is returned for removal when the landing point is closer to it
         than CROWD_SPACINGS initial spacings (the two would nearly coincide), unless it is also
-        on the axis. The volume of the boundary polygon the step started from, moved, changes by
-        round-off only; that change is recorded (``volume_contact``). Returns the state, the
-        retired contact nodes and the record.
+        on the axis. A notch node lands where it is, or is returned for removal when that is
+        closer than CROWD_SPACINGS initial spacings to a plate node. The volume of the boundary
+        polygon the step started from, moved, changes by round-off for a contact landing and by
+        the notch for a notch; that change is recorded (``volume_contact``). Returns the state,
+        the nodes to remove and the record.
 
-        Only where the cloud follows the film (``nem.spacing = "local"``): s_z then measures the
-        layer nearest the plate. With one spacing everywhere, a spreading lamella thinner than
-        half of it lands node by node, each pulled back up to 1.2 spacings towards the contact
-        node, until the tip hangs with no plate node under it and the α-shape orphans it (the
-        impact's Reynolds sweep, ``impact.sweep.*``). Contact there is ``contact.land``'s.
+        Contact landings only where the cloud follows the film (``nem.spacing = "local"``): s_z
+        then measures the layer nearest the plate. With one spacing everywhere, a spreading
+        lamella thinner than half of it lands node by node, each pulled back up to 1.2 spacings
+        towards the contact node, until the tip hangs with no plate node under it and the
+        α-shape orphans it (the impact's Reynolds sweep, ``impact.sweep.*``). Contact there is
+        ``contact.land``'s.
         """
-        none = np.zeros(0, dtype=np.intp)
-        if not self.local:
-            return state, none, {}
-        x, c, u = contact_line_landings(
-            state.nodes, start_domain, state.on_plate, state.target[:, 1]
-        )
-        if not len(x):
-            return state, none, {}
-        edges = start_domain.boundary_edges
-        before = polygon_volume(state.nodes, edges)
         nodes, on_plate = state.nodes.copy(), state.on_plate.copy()
-        nodes[x] = np.column_stack([u, np.zeros(len(x))])
-        on_plate[x] = True
-        record = {"n_contact": len(x), "volume_contact": polygon_volume(nodes, edges) - before}
-        close = crowds_contact(u, nodes[c, 0], self.spacing)
-        retired = c[close & ~state.on_axis[c]]
-        return replace(state, nodes=nodes, on_plate=on_plate), retired, record
+        spacing_z = state.target[:, 1]
+        retired = [np.zeros(0, dtype=np.intp)]
+        landed = 0
+        if self.local:
+            x, c, u = contact_line_landings(nodes, start_domain, on_plate, spacing_z)
+            nodes[x] = np.column_stack([u, np.zeros(len(x))])
+            on_plate[x] = True
+            close = crowds_contact(u, nodes[c, 0], self.spacing)
+            retired.append(c[close & ~state.on_axis[c]])
+            landed = len(x)
+        notch = plate_notches(nodes, start_domain, on_plate, spacing_z)
+        if len(notch):
+            plate_r = nodes[on_plate, 0]
+            crowded = np.array(
+                [crowds_contact(r, plate_r, self.spacing).any() for r in nodes[notch, 0]]
+            )
+            nodes[notch[~crowded], 1] = 0.0
+            on_plate[notch[~crowded]] = True
+            retired.append(notch[crowded])
+        if not landed and not len(notch):
+            return state, retired[0], {}
+        edges = start_domain.boundary_edges
+        record = {
+            "n_contact": landed,
+            "n_notch": len(notch),
+            "volume_contact": polygon_volume(nodes, edges) - polygon_volume(state.nodes, edges),
+        }
+        state = replace(state, nodes=nodes, on_plate=on_plate)
+        return state, np.unique(np.concatenate(retired)).astype(np.intp), record
 
     def remove_crowded(
         self,

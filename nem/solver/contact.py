@@ -133,6 +133,37 @@ def contact_line_landings(
     return np.asarray(x, dtype=np.intp), np.asarray(c, dtype=np.intp), np.asarray(u)
 
 
+def plate_notches(nodes: NDArray, domain, on_plate: NDArray, spacing_z: NDArray) -> NDArray:
+    """Free-surface nodes whose two boundary neighbours are plate nodes and which are lower
+    than CONTACT_LAND_SPACINGS local z spacings: notches of the boundary into the plate.
+
+    Such a node x (boundary order p, x, q, p and q on the plate) bounds an air wedge of height
+    z_x under the film, nearer the plate than the layer above it. The no-slip fluid brings it
+    down only like v_z ∝ z², so the wedge never closes by itself: x hovers until it is closer
+    to p or q than qhull resolves and the triangulation drops it. Landing it (or merging it
+    into p or q, ``nem.solver.cloud_edits``) closes the wedge, a change of volume below the
+    area of (p, x, q) revolved (``tests/test_contact_line.py``).
+
+    Parameters
+    ----------
+    nodes : (n, 2) positions after the move (the indices of ``domain``'s nodes).
+    domain : the α-shape the step started from (its boundary edges, fluid on their left).
+    on_plate : (n,) bool, the plate nodes after the move.
+    spacing_z : (n,) the local target spacing in z.
+    """
+    edges = domain.boundary_edges
+    following = np.full(len(nodes), -1)
+    following[edges[:, 0]] = edges[:, 1]
+    preceding = np.full(len(nodes), -1)
+    preceding[edges[:, 1]] = edges[:, 0]
+    x = edges[:, 1]
+    p, q = preceding[x], following[x]
+    notch = (p >= 0) & (q >= 0) & ~on_plate[x]
+    notch[notch] &= on_plate[p[notch]] & on_plate[q[notch]]
+    notch &= nodes[x, 1] < CONTACT_LAND_SPACINGS * spacing_z[x]
+    return np.unique(x[notch])
+
+
 def crowds_contact(u: NDArray, r_contact: NDArray, spacing: NDArray | float) -> NDArray:
     """Whether a node landing at radius ``u`` lands closer than CROWD_SPACINGS ``spacing`` to
     its contact node at ``r_contact``: the two would nearly coincide (on a straight stretch of
