@@ -48,6 +48,7 @@ from verification.study_stability.runs import EIG_TOL, Guarded
 SCENE = REPO / "scenes" / "paper_drop_60s.toml"
 NODE_LIMIT = 3.0  # issue 14: at most 3× the initial node count
 VOLUME_LIMIT = 0.01  # issue 14: volume drift below 1 %
+SLOPE_TOLERANCE = 0.02  # issue 30: a follower's late slope within 2 % of NEM's
 PROFILE_RADII = (0.2, 0.4, 0.6)  # orientation profiles at these fractions of the final radius
 R, TH, Z = 0, 1, 2  # tensor indices (r, θ, z)
 
@@ -57,9 +58,6 @@ FOLLOWERS = (
     ("PFEM pfem-p2p1", "spin_long.pfem_p2p1", "pfem-p2p1", {}),
     ("FEM fem-p2p1 + remesh", "spin_long.fem_p2p1_remesh", "fem-p2p1", {"fem.remesh": True}),
 )
-#: their node count in the full run: a 60 s spin of them on the full cloud costs more than the
-#: verification budget allows (the quick run uses the quick cloud)
-FOLLOWER_NODES = 300
 
 
 def settings(quick: bool) -> tuple[int, float, tuple[str, ...]]:
@@ -203,10 +201,12 @@ def sweep(quick: bool) -> list[LongRun]:
     for solver in fem:
         key = f"spin_long.{solver.replace('-', '_')}"
         runs.append(long_run(f"FEM {solver}", key, base, solver))
-    n_follow = min(nodes, FOLLOWER_NODES)
     for label, key, solver, overrides in FOLLOWERS:
-        scene = base.with_overrides({"geometry.nodes": n_follow, **overrides})
-        runs.append(long_run(f"{label} ({n_follow} nodes)", key, scene, solver))
+        runs.append(long_run(label, key, base.with_overrides(overrides), solver))
+        # Newtonian, where EBP's 4K is the exact late slope: which method is right there
+        newtonian = {**overrides, "suspension.Np": 0.0, "output.orientation": False}
+        newtonian = base.with_overrides(newtonian)
+        runs.append(long_run(f"{label}, N_p = 0", f"{key}.np_0", newtonian, solver))
     return runs
 
 
@@ -317,7 +317,9 @@ def report_runs(report, runs: list[LongRun], quick: bool) -> None:
                 f"t = {t[-1]:.4g} s (h_axis/H = {h[-1] / H:.3g}) after {len(rec) - 1} steps"
                 + (f": {run.reason}" if run.reason else "")
                 + f"; volume drift {drift[-1]:+.2e}, late slope of h⁻² {slope / (4 * K):.3f}"
-                f" × 4K and {slope / s_nem:.4f} × NEM's (N_p = {run.Np:g}, {nodes} nodes), "
+                f" × 4K and {slope / s_nem:.4f} × NEM's (N_p = {run.Np:g}, {nodes} nodes; "
+                f"within {SLOPE_TOLERANCE:.0%}: "
+                f"{'met' if abs(slope / s_nem - 1.0) <= SLOPE_TOLERANCE else 'missed'}), "
                 f"{run.wall_s:.0f} s"
                 + (f", {remeshed} remeshes" if remeshed else "")
                 + f". Steps set by: {set_by}."
