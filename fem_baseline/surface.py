@@ -1,10 +1,11 @@
 """What the ALE move does to the boundary vertices after each step: plate contact and the volume.
 
 - Plate contact: a vertex at or below the plate (or on it by the boundary rule) is put on z = 0
-  and is a no-slip plate vertex from then on. A vertex whose landing would put all three vertices
-  of one of its triangles on the plate (a flattened triangle: at a contact line whose wedge is
-  thinner than one step's fall) waits instead at half its height; a later remesh lands it at
-  the contact line (``fem_baseline.resample``).
+  and is a no-slip plate vertex from then on, also one that landed in a midpoint's half step
+  (the cloud's rule, ``nem.solver.contact.land``; ``tests/test_fem_landing.py``). A vertex
+  whose landing would put all three vertices of one of its triangles on the plate (a flattened
+  triangle: at a contact line whose wedge is thinner than one step's fall) waits instead at
+  half its height; a later remesh lands it at the contact line (``fem_baseline.resample``).
 - The volume (``fem.remesh``): the discrete velocity conserves it exactly (the constant is in
   the pressure space, so ∮ r u_h·n dΓ = 0), but the boundary polygon moves with its vertex
   velocities alone (not the flux through the P2 midsides) and straight along curved paths,
@@ -36,7 +37,10 @@ def landed(mesh: MeshTri, on_plate: NDArray[np.bool_], start: NDArray) -> tuple[
     plate on it, and the new plate flags (module doc); the plate tag gets their facets."""
     z = mesh.p[1]
     reach = ((z <= 0.0) | on_line(z, 0.0, edge_spacing(mesh.p.T, mesh.t.T))) & ~on_plate
-    if not reach.any():
+    # a vertex that landed in a midpoint's half step is no-slip in the full step's rates, so that
+    # move leaves it at its start height: it goes back on the plate (the cloud's rule, ``land``)
+    lifted = on_plate & (z != 0.0)
+    if not (reach.any() or lifted.any()):
         return mesh, on_plate
     after = on_plate | reach
     flat = after[mesh.t].all(axis=0) & ~on_plate[mesh.t].all(axis=0)

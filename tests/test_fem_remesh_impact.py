@@ -16,9 +16,10 @@ from fem_baseline.surface import mesh_volume  # noqa: E402
 from nem.scene import load_scene  # noqa: E402
 
 SCENE = Path(__file__).resolve().parents[1] / "scenes" / "drop_impact.toml"
-#: past the steps where a rolled vertex lands beside its contact vertex (17) and where the
-#: strain of one step at the contact line inverts a fresh mesh (17, 24)
+#: steps in which the contact line lands vertices and the mesh is remeshed several times
 STEPS = 25
+#: a step after the first contact-line landings, made to take halves (``test_a_halved_...``)
+FORCED = 10
 
 
 def _flatness(mesh) -> float:
@@ -45,7 +46,9 @@ def test_quick_impact_keeps_the_triangles_and_the_volume():
 
 def test_a_halved_steps_volume_record_sums_its_moves(monkeypatch):
     """``volume_corrected`` of a step is what all the moves it took put back: a step taken in
-    halves (step 17 of the quick impact) records both, a refused move none."""
+    halves records both, a refused move none. Step FORCED of the quick impact is made to take
+    halves: its first two moves (the move and the move on a new mesh) are refused after their
+    correction, as a move that inverts a triangle is."""
     import fem_baseline.stepper as stepper_module
 
     over = {"fem.remesh": True, "geometry.nodes": 200, "time.dt": 4e-5, "output.vtk": False}
@@ -53,11 +56,15 @@ def test_a_halved_steps_volume_record_sums_its_moves(monkeypatch):
     stepper = FemStepper(scene, "fem-p2p1")
     stepper.solve()
     pending, taken = [], []  # corrections of the move under way; those of the moves taken
+    refused = []  # the moves of step FORCED refused so far
     restore = stepper_module.volume_restored
 
     def spy_restore(old, new, on_plate):
         restored = restore(old, new, on_plate)
         pending.append(mesh_volume(restored) - mesh_volume(new))
+        if stepper.step_count == FORCED and len(refused) < 2:
+            refused.append(pending[-1])
+            raise stepper_module._Inverted("refused by the test")
         return restored
 
     move = stepper._ale_step
@@ -69,10 +76,10 @@ def test_a_halved_steps_volume_record_sums_its_moves(monkeypatch):
 
     monkeypatch.setattr(stepper_module, "volume_restored", spy_restore)
     monkeypatch.setattr(stepper, "_ale_step", spy_move)
-    most = 0
-    for _ in range(STEPS):
+    for step in range(1, FORCED + 2):
         taken.clear()
         stepper.advance(scene.time.dt)
-        most = max(most, len(taken))
         assert stepper.remesh_record["volume_corrected"] == pytest.approx(sum(taken), abs=1e-30)
-    assert most >= 2  # a step was taken in halves
+        if step == FORCED:
+            assert len(refused) == 2 and len(taken) == 2  # taken in halves
+            assert all(c != 0.0 for c in refused + taken)
