@@ -79,6 +79,15 @@ def land(
 CONTACT_LAND_SPACINGS = 0.5
 
 
+def boundary_neighbours(edges: NDArray, n: int) -> tuple[NDArray, NDArray]:
+    """The node before and after each of ``n`` nodes along the oriented boundary ``edges``
+    (b, 2); -1 for a node on no edge."""
+    preceding, following = np.full(n, -1), np.full(n, -1)
+    following[edges[:, 0]] = edges[:, 1]
+    preceding[edges[:, 1]] = edges[:, 0]
+    return preceding, following
+
+
 def contact_line_landings(
     nodes: NDArray, domain, on_plate: NDArray, spacing_z: NDArray
 ) -> tuple[NDArray, NDArray, NDArray]:
@@ -106,11 +115,7 @@ def contact_line_landings(
     u : float array, the radii they land at.
     """
     edges = domain.boundary_edges
-    n = len(nodes)
-    following = np.full(n, -1)
-    following[edges[:, 0]] = edges[:, 1]
-    preceding = np.full(n, -1)
-    preceding[edges[:, 1]] = edges[:, 0]
+    preceding, following = boundary_neighbours(edges, len(nodes))
     found = []
     for a, b in edges:
         if on_plate[a] == on_plate[b]:
@@ -142,20 +147,11 @@ def plate_notches(nodes: NDArray, domain, on_plate: NDArray, spacing_z: NDArray)
     down only like v_z ∝ z², so the wedge never closes by itself: x hovers until it is closer
     to p or q than qhull resolves and the triangulation drops it. Landing it (or merging it
     into p or q, ``nem.solver.cloud_edits``) closes the wedge, a change of volume below the
-    area of (p, x, q) revolved (``tests/test_contact_line.py``).
-
-    Parameters
-    ----------
-    nodes : (n, 2) positions after the move (the indices of ``domain``'s nodes).
-    domain : the α-shape the step started from (its boundary edges, fluid on their left).
-    on_plate : (n,) bool, the plate nodes after the move.
-    spacing_z : (n,) the local target spacing in z.
+    area of (p, x, q) revolved (``tests/test_plate_notches.py``). The parameters are
+    ``contact_line_landings``'s.
     """
     edges = domain.boundary_edges
-    following = np.full(len(nodes), -1)
-    following[edges[:, 0]] = edges[:, 1]
-    preceding = np.full(len(nodes), -1)
-    preceding[edges[:, 1]] = edges[:, 0]
+    preceding, following = boundary_neighbours(edges, len(nodes))
     x = edges[:, 1]
     p, q = preceding[x], following[x]
     notch = (p >= 0) & (q >= 0) & ~on_plate[x]
