@@ -204,8 +204,7 @@ def sweep(quick: bool) -> list[LongRun]:
     for label, key, solver, overrides in FOLLOWERS:
         runs.append(long_run(label, key, base.with_overrides(overrides), solver))
         # Newtonian, where EBP's 4K is the exact late slope: which method is right there
-        newtonian = {**overrides, "suspension.Np": 0.0, "output.orientation": False}
-        newtonian = base.with_overrides(newtonian)
+        newtonian = base.with_overrides({**overrides, "suspension.Np": 0.0})
         runs.append(long_run(f"{label}, N_p = 0", f"{key}.np_0", newtonian, solver))
     return runs
 

@@ -289,34 +289,27 @@ class CloudEdits:
         """
         nodes, on_plate = state.nodes.copy(), state.on_plate.copy()
         spacing_z = state.target[:, 1]
-        retired = [np.zeros(0, dtype=np.intp)]
-        landed = 0
+        landed = retired = np.zeros(0, dtype=np.intp)
         if self.local:
-            x, c, u = contact_line_landings(nodes, start_domain, on_plate, spacing_z)
-            nodes[x] = np.column_stack([u, np.zeros(len(x))])
-            on_plate[x] = True
-            close = crowds_contact(u, nodes[c, 0], self.spacing)
-            retired.append(c[close & ~state.on_axis[c]])
-            landed = len(x)
+            landed, c, u = contact_line_landings(nodes, start_domain, on_plate, spacing_z)
+            nodes[landed] = np.column_stack([u, np.zeros(len(landed))])
+            on_plate[landed] = True
+            retired = c[crowds_contact(u, nodes[c, 0], self.spacing) & ~state.on_axis[c]]
         notch = plate_notches(nodes, start_domain, on_plate, spacing_z)
-        if len(notch):
-            plate_r = nodes[on_plate, 0]
-            crowded = np.array(
-                [crowds_contact(r, plate_r, self.spacing).any() for r in nodes[notch, 0]]
-            )
-            nodes[notch[~crowded], 1] = 0.0
-            on_plate[notch[~crowded]] = True
-            retired.append(notch[crowded])
-        if not landed and not len(notch):
-            return state, retired[0], {}
+        plate_r = nodes[on_plate, 0]
+        crowded = crowds_contact(nodes[notch, 0, None], plate_r, self.spacing).any(axis=1)
+        nodes[notch[~crowded], 1] = 0.0
+        on_plate[notch[~crowded]] = True
+        if not len(landed) and not len(notch):
+            return state, retired, {}
         edges = start_domain.boundary_edges
         record = {
-            "n_contact": landed,
+            "n_contact": len(landed),
             "n_notch": len(notch),
             "volume_contact": polygon_volume(nodes, edges) - polygon_volume(state.nodes, edges),
         }
         state = replace(state, nodes=nodes, on_plate=on_plate)
-        return state, np.unique(np.concatenate(retired)).astype(np.intp), record
+        return state, np.union1d(retired, notch[crowded]).astype(np.intp), record
 
     def remove_crowded(
         self,

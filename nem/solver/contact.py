@@ -151,10 +151,10 @@ def plate_notches(nodes: NDArray, domain, on_plate: NDArray, spacing_z: NDArray)
     ``contact_line_landings``'s.
     """
     edges = domain.boundary_edges
-    preceding, following = boundary_neighbours(edges, len(nodes))
-    x = edges[:, 1]
-    p, q = preceding[x], following[x]
-    notch = (p >= 0) & (q >= 0) & ~on_plate[x]
+    _, following = boundary_neighbours(edges, len(nodes))
+    p, x = edges.T  # each edge (p, x), then x's edge (x, q)
+    q = following[x]
+    notch = (q >= 0) & ~on_plate[x]
     notch[notch] &= on_plate[p[notch]] & on_plate[q[notch]]
     notch &= nodes[x, 1] < CONTACT_LAND_SPACINGS * spacing_z[x]
     return np.unique(x[notch])
