@@ -23,6 +23,11 @@ FACTORS = (1.0, 0.5)  # the scene's per-step limits, and half of them
 LIMITS = ("shear_per_step", "spacings_per_step", "orientation_per_step")
 
 
+def with_limits(scene, factor: float):
+    """``scene`` with each of its per-step limits (``LIMITS``) × ``factor``."""
+    return scene.with_overrides({f"time.{k}": factor * getattr(scene.time, k) for k in LIMITS})
+
+
 def settings(quick: bool) -> tuple[int, float]:
     """(nodes, end [s]): QUICK is a coarse cloud and a short spin."""
     return (200, 2.0) if quick else (977, 60.0)
@@ -33,8 +38,7 @@ def runs(quick: bool) -> list[LongRun]:
     base = spin_scene(nodes, end, 0.0)  # ×1 is spin_long's Newtonian run (verification.run_cache)
     out = []
     for factor in FACTORS:
-        limits = {f"time.{k}": factor * getattr(base.time, k) for k in LIMITS}
-        scene = base.with_overrides(limits)
+        scene = with_limits(base, factor)
         out.append(long_run(f"limits × {factor:g}", f"spin_steps.x{factor:g}", scene, "nem"))
     return out
 
