@@ -7,8 +7,11 @@ free surface and the lateral side move only in z with v_z, and the fluid crosses
 flat film v_z does not depend on r, so this is exact, and the lateral side is not sheared.
 Interior vertices take an extension of the boundary displacement: ``"laplacian"`` (graph
 Laplacian, uniform weights: each interior vertex moves by the mean of its neighbours' moves) or
-``"harmonic"`` (P1 finite-element Laplace problem, cotangent weights). A moved mesh is a new
-``MeshTri`` (``dataclasses.replace`` keeps the boundary tags); every Basis must be rebuilt on it.
+``"harmonic"`` (P1 finite-element Laplace problem, cotangent weights); ``"lagrangian"`` moves
+them with the fluid too, so the mesh is updated-Lagrangian between remeshes and the orientation
+is carried without interpolation (not with a ``window``, whose side does not move in r). A moved
+mesh is a new ``MeshTri`` (``dataclasses.replace`` keeps the boundary tags); every Basis must be
+rebuilt on it.
 
 Orientation lives at the vertices and is carried with the relative velocity c = v − v_mesh by a
 semi-Lagrangian step: the material point at a new vertex position x′ came from x − Δt c on the old
@@ -104,5 +107,11 @@ def move_mesh(
     in ``mesh_velocity``.
     """
     w, fixed = mesh_velocity(mesh, v, window)
-    w = _extend(mesh, w, fixed, smoothing)
+    if smoothing != "lagrangian":
+        w = _extend(mesh, w, fixed, smoothing)
+    elif window:
+        raise ValueError("smoothing 'lagrangian' moves the interior in r: not with a window")
+    else:
+        interior = np.setdiff1d(np.arange(mesh.nvertices), fixed)
+        w[interior] = v[interior]
     return replace(mesh, doflocs=mesh.p + dt * w.T), w

@@ -36,7 +36,7 @@ LINEAR_METHODS: tuple[str, ...] = ("auto", "direct", "krylov")
 #: (``fem_baseline.mesh``).
 MESH_KINDS: tuple[str, ...] = ("structured", "criss-cross")
 #: Extensions of the FEM boundary motion to the interior (``fem_baseline.ale``).
-SMOOTHINGS: tuple[str, ...] = ("laplacian", "harmonic")
+SMOOTHINGS: tuple[str, ...] = ("laplacian", "harmonic", "lagrangian")
 #: Viscosity laws η(c) of ``[evaporation] viscosity_law`` (``nem.thin_film.evaporation``).
 VISCOSITY_LAWS: tuple[str, ...] = ("constant", "exponential")
 #: Default smallest angle [deg] below which ``fem.remesh`` remeshes (``fem_baseline.stepper``):

@@ -93,3 +93,23 @@ def test_fem_calls_the_shared_viscous_term(monkeypatch):
     assert calls
     interior = mesh.p[0] < 2e-3 - 1e-9  # off the lateral side, where v is prescribed
     assert not np.allclose(changed[interior], base[interior])
+
+
+def test_does_the_lagrangian_smoothing_move_every_interior_vertex_with_the_fluid():
+    """``fem.smoothing = "lagrangian"``: interior vertices take the fluid velocity (the mesh is
+    updated-Lagrangian between remeshes), the boundary keeps its rules (plate fixed, axis in z
+    only); with a window, whose side does not move in r, it is refused."""
+    from fem_baseline.ale import boundary_vertices, mesh_velocity, move_mesh
+
+    mesh = mesh_rectangle(2e-3, 1e-3, 6, 4)
+    v = np.random.default_rng(3).normal(size=(mesh.nvertices, 2))
+    moved, w = move_mesh(mesh, v, 0.1, "lagrangian")
+    boundary_w, fixed = mesh_velocity(mesh, v)
+    interior = np.setdiff1d(np.arange(mesh.nvertices), fixed)
+    assert interior.size > 0
+    np.testing.assert_array_equal(w[interior], v[interior])
+    np.testing.assert_array_equal(w[fixed], boundary_w[fixed])
+    np.testing.assert_array_equal(w[boundary_vertices(mesh, "plate")], 0.0)
+    np.testing.assert_allclose(moved.p, mesh.p + 0.1 * w.T)
+    with pytest.raises(ValueError, match="window"):
+        move_mesh(mesh, v, 0.1, "lagrangian", window=True)

@@ -63,7 +63,8 @@ Sections and fields (``*`` = required; defaults otherwise)
     carried boundary crosses itself is retried smaller (``nem.geometry.alpha_shape(region=...)``).
 ``[fem]``
     ``mesh`` ``"structured"`` | ``"criss-cross"`` (default ``"structured"``); ``smoothing``
-    ``"laplacian"`` | ``"harmonic"`` (default ``"laplacian"``); ``penalty`` >= 0, dimensionless
+    ``"laplacian"`` | ``"harmonic"`` | ``"lagrangian"`` (interior vertices move with the fluid;
+    default ``"laplacian"``); ``penalty`` >= 0, dimensionless
     pressure-jump stabilisation factor of ``fem-p1p0-stab`` (default 0.05); ``remesh``
     true | false (default false): ALE with remeshing by gmsh when the smallest angle falls below
     ``remesh_min_angle`` in (0, 60] [deg] (default 15) or a move would invert a triangle.
