@@ -16,6 +16,9 @@ TRIANGLE_DEGREES: tuple[int, ...] = (1, 2, 4, 5)
 INTERPOLANTS: tuple[str, ...] = ("sibson", "laplace")
 #: Integration rules of the weak form (``nem.solver.integration``).
 INTEGRATIONS: tuple[str, ...] = ("sscni", "scni", "gauss")
+#: NEM's nodal velocity gradients (the orientation's L): the SCNI cell average, or the gradient
+#: of a quadratic fitted to each node's two-ring patch (``nem.solver.gradient_recovery``).
+NODAL_GRADIENTS: tuple[str, ...] = ("scni", "ppr")
 #: Pressure spaces of NEM (``nem.solver.pressure``).
 PRESSURES: tuple[str, ...] = ("node", "triangle")
 #: Weights of NEM's pressure jump with inertia (``nem.solver.stokes.pressure_jump_matrix``):

@@ -44,7 +44,9 @@ Sections and fields (``*`` = required; defaults otherwise)
     ``interpolant`` ``"sibson"`` | ``"laplace"`` (default ``"sibson"``); ``integration``
     ``"sscni"`` (SCNI on sub-cells, default) | ``"scni"`` (one cell per node) | ``"gauss"``
     (``nem.choices.INTEGRATIONS``); ``gauss_order`` one of the degrees of
-    ``nem.choices.TRIANGLE_DEGREES`` (1, 2, 4, 5; default 2); ``pressure``
+    ``nem.choices.TRIANGLE_DEGREES`` (1, 2, 4, 5; default 2); ``nodal_gradient`` ``"scni"``
+    (the smoothed cell average, default) | ``"ppr"`` (a quadratic fitted to the node's patch,
+    exact at the wall: ``nem.solver.gradient_recovery``), the L the orientation takes; ``pressure``
     ``"node"`` | ``"triangle"`` (default ``"node"``); ``pressure_jump`` >= 0, δ of the
     pressure-jump stabilisation (default 0.01, node pressure only); ``jump_scaling``
     ``"transient"`` | ``"stokes"`` (``nem.choices.JUMP_SCALINGS``): with inertia the jump's

@@ -22,6 +22,7 @@ from nem.choices import (
     LINEAR_METHODS,
     MASSES,
     MESH_KINDS,
+    NODAL_GRADIENTS,
     PRESSURES,
     REMESH_MIN_ANGLE,
     SMOOTHINGS,
@@ -161,6 +162,7 @@ class NemOptions(Section):
     interpolant: str = rule_field(Choice(INTERPOLANTS), default="sibson")
     integration: str = rule_field(Choice(INTEGRATIONS), default="sscni")
     gauss_order: int = rule_field(Choice(TRIANGLE_DEGREES), default=2)
+    nodal_gradient: str = rule_field(Choice(NODAL_GRADIENTS), default="scni")
     pressure: str = rule_field(Choice(PRESSURES), default="node")
     pressure_jump: float = rule_field(Number(ge=0, le=100), default=0.01)
     jump_scaling: str = rule_field(Choice(JUMP_SCALINGS), default="transient")

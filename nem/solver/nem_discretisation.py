@@ -20,6 +20,7 @@ from nem.errors import BlowUp, InputError
 from nem.physics import capillarity, kinematics, wetting
 from nem.solver import inertia
 from nem.solver.discretisation import CloudProblem
+from nem.solver.gradient_recovery import recovered_gradients
 from nem.solver.integration import IntegrationRule, node_gradients, scni_rule
 from nem.solver.problem import (
     SHAPE_FUNCTIONS,
@@ -36,9 +37,10 @@ class NemDiscretisation:
     # the α-NEM shape functions are linear along boundary edges (nem.solver.stokes)
     linear_boundary = True
 
-    def __init__(self, method: NemMethod):
+    def __init__(self, method: NemMethod, nodal_gradient: str = "scni"):
         self.method = method
         self.shape = SHAPE_FUNCTIONS[method.interpolant]
+        self.nodal_gradient = nodal_gradient  # nem.choices.NODAL_GRADIENTS
 
     @classmethod
     def from_scene(cls, scene) -> NemDiscretisation:
@@ -53,11 +55,12 @@ class NemDiscretisation:
                 o.alpha,
                 o.pressure_jump,
                 o.jump_scaling,
-            )
+            ),
+            o.nodal_gradient,
         )
 
     def header(self) -> dict:
-        return {"nem": dataclasses.asdict(self.method)}
+        return {"nem": {**dataclasses.asdict(self.method), "nodal_gradient": self.nodal_gradient}}
 
     def prepare(self, domain, *, gradients: bool) -> NemOnCloud:
         """The integration rule (and the gradient rule) of ``domain``; BlowUp if the cloud is
@@ -65,7 +68,7 @@ class NemDiscretisation:
         try:
             rule = integration_rule(domain, self.method)
             gradient_rule = rule
-            if rule.cell_map is None and gradients:
+            if rule.cell_map is None and gradients and self.nodal_gradient == "scni":
                 gradient_rule = scni_rule(domain, self.shape)  # Gauss: nodal gradients
         except InputError as exc:
             raise BlowUp(f"shape functions failed: {exc}") from exc
@@ -177,9 +180,12 @@ class NemOnCloud:
         return StokesSolution(velocity, zero, zero, info)
 
     def velocity_gradient(self, solution: StokesSolution) -> NDArray:
-        """Nodal L (n, 3, 3) from the SCNI-smoothed gradients of the solution's velocity."""
-        grad_r, grad_z, hoop = node_gradients(self.gradient_rule)
+        """Nodal L (n, 3, 3) from the SCNI-smoothed gradients of the solution's velocity, or
+        with ``nodal_gradient = "ppr"`` from the recovered ones (``_recovered_gradient``)."""
         v = solution.velocity
+        if self.scheme.nodal_gradient == "ppr":
+            return self._recovered_gradient(v)
+        grad_r, grad_z, hoop = node_gradients(self.gradient_rule)
         # hoop term: the smoothed (v_r / r)~ of SCNI, finite on the axis, passed as v_r with r = 1
         return kinematics.velocity_gradient(
             np.ones(len(v)),
@@ -188,6 +194,15 @@ class NemOnCloud:
             grad_z @ v[:, 0],
             grad_r @ v[:, 1],
             grad_z @ v[:, 1],
+        )
+
+    def _recovered_gradient(self, v: NDArray) -> NDArray:
+        """L from ``gradient_recovery.recovered_gradients`` of v on the α-shape's triangles (the
+        hoop rate v_r / r, its limit ∂v_r/∂r on the axis: ``kinematics.velocity_gradient``)."""
+        nodes = self.domain.nodes
+        g = recovered_gradients(nodes, self.domain.triangles, v)
+        return kinematics.velocity_gradient(
+            nodes[:, 0], v[:, 0], g[:, 0, 0], g[:, 0, 1], g[:, 1, 0], g[:, 1, 1]
         )
 
     def kinetic_energy(self, solution: StokesSolution, density: float, mass: str) -> float:
