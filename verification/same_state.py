@@ -25,6 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from nem import driver
+from nem.geometry.delaunay import unique_edges
 from nem.registry import make_stepper
 from nem.scene import load_scene
 from nem.solver.cloud_edits import NODE_ARRAYS, NodeState
@@ -50,11 +51,9 @@ def refined(state: NodeState, triangles: NDArray) -> NodeState:
     """``state`` with a node at every edge midpoint of ``triangles``: a, target spacing and
     layer count the mean of the ends' (targets halved), a boundary flag where both ends have it
     on a boundary edge, interior where the edge is shared by two triangles."""
-    edges = np.sort(
-        np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]], triangles[:, [2, 0]]]), axis=1
-    )
-    edges, count = np.unique(edges, axis=0, return_counts=True)
-    i, j, boundary = edges[:, 0], edges[:, 1], count == 1
+    edges, _, inverse = unique_edges(triangles)
+    i, j = edges.T
+    boundary = np.bincount(inverse, minlength=len(edges)) == 1
 
     def mean(x: NDArray) -> NDArray:
         return np.concatenate([x, 0.5 * (x[i] + x[j])])

@@ -17,6 +17,8 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
+from nem.geometry.delaunay import half_edges
+
 #: a patch whose scaled design has a singular-value ratio below this is too flat for a quadratic
 FLAT_PATCH = 1e-8
 #: the rings a patch grows to: two, three where two are too few or too flat for a quadratic
@@ -26,9 +28,9 @@ RINGS = (2, 3)
 def patches(triangles: NDArray, n: int, rings: int = 2) -> NDArray:
     """(n, k) node indices of each node's patch, the nodes up to ``rings`` triangle edges away
     (itself included), padded with -1."""
-    i = triangles[:, [0, 1, 2, 1, 2, 0]].ravel()
-    j = triangles[:, [1, 2, 0, 0, 1, 2]].ravel()
-    ring = sp.coo_matrix((np.ones(i.size), (i, j)), shape=(n, n)).tocsr() + sp.identity(n)
+    i, j = half_edges(triangles).T
+    edges = sp.coo_matrix((np.ones(i.size), (i, j)), shape=(n, n)).tocsr()
+    ring = edges + edges.T + sp.identity(n)
     reach = ring
     for _ in range(rings - 1):
         reach = reach @ ring
