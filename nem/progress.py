@@ -13,13 +13,18 @@ class Progress:
 
     ``step 12  t = 0.12/0.3 s  Δt = 0.01 s (shear)  volume drift +1.2e-04  0.08 s/step  ETA 1 s``
 
+    On a terminal the line is rewritten in place every step; on a pipe or a log file a line is
+    written once every ``log_every`` seconds of the steps' wall time, so a long run sent to a
+    file still shows how far it is.
+
     Parameters
     ----------
     steps : int or None, number of steps after the initial state (None: an adaptive run, whose
         ETA comes from the wall time per simulated second)
     end : float, optional, final time [s] (shown after t)
-    enabled : bool, False (or a stream that is not a terminal) shows nothing
+    enabled : bool, False shows nothing
     stream : text stream, default ``sys.stderr``
+    log_every : float, seconds of wall time between two lines on a stream that is not a terminal
     """
 
     def __init__(
@@ -29,11 +34,15 @@ class Progress:
         *,
         enabled: bool = True,
         stream: TextIO | None = None,
+        log_every: float = 30.0,
     ):
         self.steps = steps
         self.end = end
         self.stream = sys.stderr if stream is None else stream
-        self.enabled = enabled and self.stream.isatty()
+        self.enabled = enabled
+        self.terminal = self.stream.isatty()
+        self.log_every = log_every
+        self._logged = 0.0
         self._volume0: float | None = None
         self._wall = 0.0
         self._timed = 0
@@ -67,10 +76,15 @@ class Progress:
     ) -> None:
         """Show the state after ``step`` (step 0 is the initial state)."""
         text = self.line(step, t, volume, wall_s, taken)
-        if self.enabled:
+        if not self.enabled:
+            return
+        if self.terminal:
             self.stream.write("\r" + text.ljust(self._width))
-            self.stream.flush()
             self._width = len(text)
+        elif self._wall - self._logged >= self.log_every:
+            self.stream.write(text + "\n")
+            self._logged = self._wall
+        self.stream.flush()
 
     def close(self) -> None:
         """End the line."""

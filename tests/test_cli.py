@@ -157,14 +157,23 @@ def test_progress_line_on_a_terminal():
     assert text.endswith("\n")
 
 
-@pytest.mark.parametrize(
-    ("stream", "enabled"), [(io.StringIO(), True), (FakeTerminal(), False)], ids=["pipe", "off"]
-)
-def test_progress_is_silent_when_not_a_terminal_or_disabled(stream, enabled):
-    bar = Progress(5, enabled=enabled, stream=stream)
+@pytest.mark.parametrize("stream", [io.StringIO(), FakeTerminal()], ids=["pipe", "terminal"])
+def test_progress_is_silent_when_disabled(stream):
+    bar = Progress(5, enabled=False, stream=stream, log_every=0.0)
     bar.update(1, 0.1, 1.0, 0.1)
     bar.close()
     assert stream.getvalue() == ""
+
+
+def test_progress_on_a_pipe_writes_a_line_every_log_every_seconds():
+    stream = io.StringIO()
+    bar = Progress(10, enabled=True, stream=stream, log_every=1.0)
+    for step in range(1, 11):  # 0.4 s of wall a step: lines after steps 3, 6 and 9
+        bar.update(step, 0.1 * step, 1.0, 0.4)
+    bar.close()
+    lines = stream.getvalue().splitlines()
+    assert [line.split()[1] for line in lines] == ["3/10", "6/10", "9/10"]
+    assert "\r" not in stream.getvalue()
 
 
 def test_run_set_overrides_the_scene(fake_solvers, tmp_path, monkeypatch):

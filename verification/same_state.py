@@ -28,7 +28,7 @@ from nem import driver
 from nem.geometry.delaunay import unique_edges
 from nem.registry import make_stepper
 from nem.scene import load_scene
-from nem.solver.cloud_edits import NODE_ARRAYS, NodeState
+from nem.solver.cloud_edits import NodeState
 from nem.sweep.overrides import parse_assignments
 from verification.study_spin_long import SCENE
 
@@ -41,7 +41,7 @@ PLATE_FRACTIONS = (0.25, 0.5, 0.75)
 def spun_state(scene, solver: str) -> NodeState:
     """The cloud of ``solver`` at the scene's end."""
     stepper = make_stepper(scene, solver)
-    result = driver.run(scene, stepper, None, progress=False)
+    result = driver.run(scene, stepper, None, progress=True)
     if result.status != "ok":
         raise RuntimeError(f"the spin to {scene.time.t_end:g} s stopped: {result.reason}")
     return stepper.node_state()
@@ -78,8 +78,7 @@ def refined(state: NodeState, triangles: NDArray) -> NodeState:
 def solved(scene, solver: str, state: NodeState):
     """A ``solver`` stepper that has adopted ``state`` and solved Stokes on it once."""
     stepper = make_stepper(scene, solver)
-    for name in NODE_ARRAYS:
-        setattr(stepper, name, getattr(state, name))
+    stepper.adopt(state)
     stepper.solve()
     return stepper
 

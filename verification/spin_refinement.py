@@ -4,7 +4,8 @@
 runs ``scenes/paper_drop_60s.toml`` with ``geometry.nodes`` = each NODES and prints one JSON line
 per run: status, steps, volume drift, the late slope of h_axis⁻² over EBP's 4K and its spread
 (``verification.study_spin_long.late_slope``), h_axis and the front radius at 10, 30 and 60 s
-(``verification.spin_problem.sample``), the wall time. ``--limits F`` scales the per-step limits
+(``verification.spin_problem.sample``), the wall time; the progress line goes to stderr.
+``--limits F`` scales the per-step limits
 as ``study_spin_steps`` does (F = 0.5: every step at most half as long), which refines the time
 step alone. Refinement in nodes and in steps tells a method's resolution error from a difference
 between methods; the runs take minutes to an hour each, so this is a command, not a study of
@@ -37,7 +38,7 @@ def refined_slope(
         raise ValueError(f"limits = {limits}: the step limits' factor must be > 0")
     scene = load_scene(SCENE).with_overrides({**(overrides or {}), "geometry.nodes": nodes})
     scene = with_limits(scene, limits)
-    run = long_run(f"{solver} {nodes}", "refinement", scene, solver)
+    run = long_run(f"{solver} {nodes}", "refinement", scene, solver, progress=True)
     slope, spread = late_slope(run.t, run.column("h_axis"))
     return {
         "solver": solver,

@@ -151,8 +151,16 @@ def spin_scene(nodes: int, end: float, Np: float):
     )
 
 
-def long_run(label: str, key: str, scene, solver: str, nodes: np.ndarray | None = None) -> LongRun:
-    """One long run; ``nodes``: NEM's initial cloud instead of the scene's.
+def long_run(
+    label: str,
+    key: str,
+    scene,
+    solver: str,
+    nodes: np.ndarray | None = None,
+    progress: bool = False,
+) -> LongRun:
+    """One long run; ``nodes``: NEM's initial cloud instead of the scene's; ``progress``: the
+    driver's progress line on stderr.
 
     Computed once per verification and shared by the studies that ask for it
     (``verification.run_cache``: keyed by the solver, the scene and the initial cloud).
@@ -165,14 +173,16 @@ def long_run(label: str, key: str, scene, solver: str, nodes: np.ndarray | None 
         "scene": scene.to_dict(),
         "cloud": None if cloud is None else hashlib.sha256(cloud.tobytes()).hexdigest(),
     }
-    run = run_cache.shared(identity, lambda: _long_run(label, key, scene, solver, nodes))
+    run = run_cache.shared(identity, lambda: _long_run(label, key, scene, solver, nodes, progress))
     return replace(run, label=label, key=key)
 
 
-def _long_run(label: str, key: str, scene, solver: str, nodes: np.ndarray | None) -> LongRun:
+def _long_run(
+    label: str, key: str, scene, solver: str, nodes: np.ndarray | None, progress: bool
+) -> LongRun:
     stepper = make_stepper(scene, solver) if nodes is None else NemStepper(scene, nodes=nodes)
     tic = time.perf_counter()
-    res = driver.run(scene, Guarded(stepper), None, progress=False)
+    res = driver.run(scene, Guarded(stepper), None, progress=progress)
     wall = time.perf_counter() - tic
     final = {}
     if solver == "nem":

@@ -254,11 +254,12 @@ class CloudStepper:
         """The per-node state the cloud's ``edits`` take (``cloud_edits.NodeState``)."""
         return NodeState(**{name: getattr(self, name) for name in (*NODE_ARRAYS, *HISTORIES)})
 
-    def _take(self, state: NodeState, record: dict) -> None:
-        """Adopt an edited ``state`` and add the edit's ``record`` to the step's."""
+    def adopt(self, state: NodeState, record: dict | None = None) -> None:
+        """Adopt ``state`` (an edit's, or one to solve on) and add the edit's ``record`` to the
+        step's."""
         for name in (*NODE_ARRAYS, *HISTORIES):
             setattr(self, name, getattr(state, name))
-        self.cloud_record = {**self.cloud_record, **record}
+        self.cloud_record = {**self.cloud_record, **(record or {})}
 
     def velocity_gradient(self) -> NDArray:
         """Nodal L (n, 3, 3) of the current solution, from the discretisation."""
@@ -328,14 +329,14 @@ class CloudStepper:
             self._restore_volume(start, start_domain, moved)
         edits = self.edits
         state, retired, record = edits.advance_contact_line(self.node_state(), start_domain)
-        self._take(state, record)
+        self.adopt(state, record)
         reached = start + dt * velocity
         self.region = edits.carried_region(start_domain, self.nodes, self.target, dt, reached)
         if edits.split_length > 0.0:
-            self._take(*edits.split_long_edges(self.node_state(), start, start_domain, self.region))
+            self.adopt(*edits.split_long_edges(self.node_state(), start, start_domain, self.region))
         if edits.remove_length > 0.0 or len(waiting) or len(retired):
             state = self.node_state()
-            self._take(*edits.remove_crowded(state, start_domain, waiting, retired, self.region))
+            self.adopt(*edits.remove_crowded(state, start_domain, waiting, retired, self.region))
         self.solve(dt)
         self.region = None
         self._check_speed_jump(fastest)
