@@ -116,6 +116,31 @@ def film_thickness(t: ArrayLike, h0: float, *, density: float, omega: float, vis
     return h0 / np.sqrt(1.0 + 4.0 * k * h0**2 * np.asarray(t, dtype=float))
 
 
+def slip_film_coordinate(h: ArrayLike, slip_length: float) -> NDArray:
+    """Y(h), which grows as 4Kt in a uniform film on a plate of Navier slip length λ.
+
+    Slip (v_r = λ ∂v_r/∂z on the plate) adds ρω²rλh/η to EBP's v_r, so the flux is
+    (ρω²r/η)(h³/3 + λh²) and dh/dt = −2Kh³(1 + 3λ/h). With x = 3λ/h this integrates to
+    Y(h) = 2(x − ln(1 + x))/(9λ²), dY/dt = 4K: h⁻² when λ = 0 (EBP's late law h⁻² ≈ 4Kt), and
+    the no-slip slope 4K(1 + 3λ/h) of h⁻² folded into Y when λ > 0.
+    """
+    h = np.asarray(h, dtype=float)
+    if slip_length == 0.0:
+        return h**-2.0
+    if not slip_length > 0.0:
+        raise ValueError(f"slip_length = {slip_length}: must be >= 0 [m]")
+    x = 3.0 * slip_length / h
+    # x − ln(1 + x) loses its digits to cancellation for small x: the series there
+    small = x < 1e-3
+    xs = np.where(small, x, 0.0)
+    series = xs**2 / 2.0 - xs**3 / 3.0 + xs**4 / 4.0 - xs**5 / 5.0
+    return (
+        2.0
+        * np.where(small, series, x - np.log1p(np.where(small, 0.0, x)))
+        / (9.0 * slip_length**2)
+    )
+
+
 def gaussian_crossing_time(
     height: float, *, density: float, omega: float, viscosity: float
 ) -> float:

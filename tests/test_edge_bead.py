@@ -9,9 +9,55 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.integrate import solve_ivp
 
+from nem.exact_solutions import slip_film_coordinate
 from nem.geometry.alpha_shape import ON_AXIS, ON_FREE, ON_PLATE
 from verification.capillary_ridge import edge_bead, foot, spun_drop, top_surface, width_exponent
+from verification.study_spin_long import late_slope
+
+#: the EBP constant K = ρω²/(3η) [1/(m² s)] and the film of the slip-law checks [m]
+K, H0 = 1.6e6, 2e-3
+
+
+def _slip_film(slip_length: float, t: np.ndarray) -> np.ndarray:
+    """h(t) of dh/dt = −2Kh³(1 + 3λ/h) from H0, integrated numerically (independent of the
+    closed form)."""
+
+    def rate(_, h):
+        return -2.0 * K * (h**3 + 3.0 * slip_length * h**2)
+
+    return solve_ivp(rate, (0.0, t[-1]), [H0], t_eval=t, rtol=1e-12, atol=1e-20).y[0]
+
+
+@pytest.mark.parametrize("slip_length", [1e-7, 5e-6, 2e-5, 1e-3])
+def test_does_the_slip_film_coordinate_grow_as_4Kt_along_the_slip_law(slip_length):
+    t = np.linspace(0.0, 60.0, 61)
+    h = _slip_film(slip_length, t)
+    assert h[-1] < 0.05 * H0  # the film thinned far: the check covers the whole law
+    y = slip_film_coordinate(h, slip_length)
+    np.testing.assert_allclose(y - y[0], 4.0 * K * t, rtol=1e-8, atol=1e-8 * 4.0 * K * t[-1])
+
+
+def test_is_the_slip_film_coordinate_h_minus_2_without_slip_and_continuous_at_its_series():
+    h = np.geomspace(1e-6, 1e-3, 50)
+    np.testing.assert_array_equal(slip_film_coordinate(h, 0.0), h**-2.0)
+    # x = 3λ/h on both sides of the series' switch at 1e-3 agree to round-off of Y ≈ h⁻²
+    lam = 1e-9
+    h = 3.0 * lam / np.array([1e-3 * (1 - 1e-9), 1e-3 * (1 + 1e-9)])
+    y = slip_film_coordinate(h, lam)
+    assert abs(y[1] / y[0] - (h[1] / h[0]) ** -2.0 * (1 - 2e-9 / 3)) < 1e-9
+    with pytest.raises(ValueError, match="slip_length"):
+        slip_film_coordinate(h, -1e-6)
+
+
+def test_does_the_late_slope_read_1_of_the_slip_law_on_a_slipping_film_and_more_without_it():
+    t = np.linspace(0.0, 60.0, 121)
+    h = _slip_film(2e-5, t)
+    slope, spread = late_slope(t, h, 2e-5)
+    assert slope / (4.0 * K) == pytest.approx(1.0, abs=1e-6) and spread < 1e-6
+    no_slip, _ = late_slope(t, h)
+    assert no_slip / (4.0 * K) > 1.0 + 3.0 * 2e-5 / h[60]  # 4K(1 + 3λ/h) at the window's start
 
 
 def _film_with_a_bead(n: int = 41) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

@@ -127,7 +127,9 @@ def spun_drop(overrides: dict | None = None) -> dict:
     law R(t) = (V/π)^{1/2} (4Kt)^{1/4} (the drop as a uniform EBP film of its volume at late
     times), the late slope of h_axis⁻² against 4K
     (EBP's late law h → (4Kt)^{-1/2}; ``study_spin_long.late_slope``), and at the end the
-    highest point of the top surface over h_axis (the bead) and where it is."""
+    highest point of the top surface over h_axis (the bead) and where it is. On a slipping
+    plate the late slope is also taken against the slip-corrected law
+    (``exact_solutions.slip_film_coordinate``; the same as against 4K without slip)."""
     from verification.study_spin_long import late_slope
 
     scene = nem.load_scene(SPUN_DROP, overrides={"output.vtk": False, **(overrides or {})})
@@ -142,6 +144,8 @@ def spun_drop(overrides: dict | None = None) -> dict:
     samples = [f * scene.time.end for f in SAMPLES]
     at = [int(np.argmin(np.abs(t - ts))) if ts <= t[-1] * (1 + 1e-9) else None for ts in samples]
     slope, spread = late_slope(t, h)
+    slip = scene.contact.slip_length or 0.0
+    slip_slope, _ = late_slope(t, h, slip)
     path = top_surface(last.points, last.triangles, last.point_data["boundary"])
     top = int(np.argmax(last.points[path, 1]))
     return {
@@ -152,6 +156,7 @@ def spun_drop(overrides: dict | None = None) -> dict:
         "front": [math.nan if i is None else float(front[i]) for i in at],
         "late_slope_over_4K": slope / (4.0 * k),
         "late_slope_spread": spread,
+        "late_slope_over_slip_law": slip_slope / (4.0 * k),
         "bead_over_h_axis": float(last.points[path[top], 1] / h[-1]),
         "bead_r_over_front": float(last.points[path[top], 0] / front[-1]),
         "front_moved": float(front[-1] / front[0] - 1.0),

@@ -53,8 +53,9 @@ SPUN_RUNS = (
         {"suspension.Np": 0.0, "contact.slip_length": 2e-5, "contact.angle": 30.0},
     ),
 )
-SPUN_HEADERS = ["run", "status", "late slope of h⁻² / 4K", "its spread"]
-SPUN_MEASURES = ("late_slope_over_4K", "late_slope_spread", "front_moved", "bead_over_h_axis")
+SPUN_HEADERS = ["run", "status", "late slope of h⁻² / 4K", "its spread", "/ slip law"]
+SPUN_MEASURES = ("late_slope_over_4K", "late_slope_spread", "late_slope_over_slip_law")
+SPUN_MEASURES += ("front_moved", "bead_over_h_axis")
 SPUN_MEASURES += ("bead_r_over_front", "volume_drift", "steps", "wall_s")
 
 
@@ -68,7 +69,9 @@ def spun(report) -> None:
         "it is, Newtonian, and Newtonian on a plate with Navier slip λ = 20 µm and θ_s = 30° "
         "(module doc of verification.study_edge_bead). The front is r_contact against "
         "R(t) = (V/π)^{1/2}(4Kt)^{1/4} at t = " + ", ".join(f"{t:.3g}" for t in times) + " s; "
-        "the bead is the top surface's highest point at the end."
+        "the bead is the top surface's highest point at the end. "
+        "'/ slip law': the late slope against the slip-corrected EBP law, dh/dt = "
+        "−2Kh³(1 + 3λ/h) (nem.exact_solutions.slip_film_coordinate; against 4K without slip)."
     )
     headers = SPUN_HEADERS + [f"front / R(t), t = {t:.3g} s" for t in times]
     headers += ["front moved", "bead / h_axis", "bead r / front", "volume drift", "steps"]
@@ -80,9 +83,9 @@ def spun(report) -> None:
         for f, value in zip(SAMPLES, r["front_over_law"], strict=True):
             report.figure(f"edge_bead.spun.{label}.front_over_law_t{f:.2f}", value)
         rows.append(
-            [label, r["status"], r["late_slope_over_4K"], r["late_slope_spread"]]
+            [label, r["status"], *(r[k] for k in SPUN_MEASURES[:3])]
             + r["front_over_law"]
-            + [r[k] for k in SPUN_MEASURES[2:]]
+            + [r[k] for k in SPUN_MEASURES[3:]]
         )
         if r["reason"]:
             report.text(f"{label}: {r['reason']}.")

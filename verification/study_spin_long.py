@@ -37,6 +37,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from nem import driver
+from nem.exact_solutions import slip_film_coordinate
 from nem.layout import initial_nodes
 from nem.registry import make_stepper
 from nem.scene import load_scene
@@ -106,13 +107,15 @@ class LongRun:
         return float(change.sum() / self.records[0]["volume"])
 
 
-def late_slope(t: np.ndarray, h: np.ndarray) -> tuple[float, float]:
+def late_slope(t: np.ndarray, h: np.ndarray, slip_length: float = 0.0) -> tuple[float, float]:
     """Slope of h⁻² against t over the second half of the run, and the relative change of the
-    slope between the two halves of that window (the accuracy the fit can claim)."""
+    slope between the two halves of that window (the accuracy the fit can claim). On a
+    slipping plate (``slip_length`` λ > 0) the slope of ``exact_solutions.slip_film_coordinate``
+    instead, which is 4K under the slip-corrected EBP law as h⁻²'s is under EBP's."""
     late = t >= 0.5 * t[-1]
     if late.sum() < 4:
         return math.nan, math.nan
-    tl, y = t[late], h[late] ** -2.0
+    tl, y = t[late], slip_film_coordinate(h[late], slip_length)
     slope = float(np.polyfit(tl, y, 1)[0])
     half = tl >= 0.5 * (tl[0] + tl[-1])
     if half.sum() < 2 or (~half).sum() < 2:
