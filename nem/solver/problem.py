@@ -153,6 +153,7 @@ def solve_on_nodes(
     closure: str = "quadratic",
     surface_tension: tuple[NDArray, float] | None = None,
     capillary_force: str = CAPILLARY_FORMS[0],
+    spacing: NDArray | None = None,
 ) -> NodeSolution:
     """Solve on ``nodes`` (n, 2).
 
@@ -164,8 +165,10 @@ def solve_on_nodes(
     surface_tension : (node mask, γ) the capillary load (``nem.physics.capillarity``) on the
         boundary edges whose two nodes are both masked, in the spatial form ``capillary_force``
         (``nem.choices.CAPILLARY_FORMS``).
+    spacing : (n, 2) target spacings (s_r, s_z) the α-shape measures circumradii in (a long
+        run's local spacing, ``nem.solver.cloud``); None: the cloud's mean spacing.
     """
-    domain = alpha_shape(nodes, method.alpha)
+    domain = alpha_shape(nodes, method.alpha, spacing=spacing)
     shape = SHAPE_FUNCTIONS[method.interpolant]
     rule = integration_rule(domain, method)
     q, n = len(rule.source_weights), len(nodes)
