@@ -29,6 +29,9 @@ JUMP_SCALINGS: tuple[str, ...] = ("transient", "stokes")
 CAPILLARY_FORMS: tuple[str, ...] = ("balanced", "area")
 #: What α and the edit lengths are measured against (``nem.solver.cloud``).
 SPACINGS: tuple[str, ...] = ("local", "initial")
+#: The lengths the cloud is triangulated and its natural neighbours are taken in
+#: (``nem.solver.cloud_edits``): Euclidean, or the cloud's median target spacing (s_r, s_z).
+METRICS: tuple[str, ...] = ("euclidean", "spacing")
 #: Time integrators of ρ Dv/Dt (``nem.solver.inertia``).
 INERTIA_SCHEMES: tuple[str, ...] = ("bdf2", "euler")
 #: Mass matrices of the inertia term (``nem.solver.inertia``).

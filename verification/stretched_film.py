@@ -1,18 +1,20 @@
 """NEM and P2–P1 on one stretched cloud of the EBP film: does the cloud's aspect ratio cost NEM?
 
-``python -m verification.stretched_film [--layers N] [--aspects A ...] [--jitter J]`` lays
-``N`` node layers across a thin film (h = ``FILM_H``, radius ``FILM_R``, the flat-film scene's
-fluid) in columns s_r = A s_z apart, moves every interior node by a uniform offset of up to J
-spacings in each direction (fixed seed), and takes the α-shape in the local spacing
-(s_r, s_z), as a long run's cloud does (``nem.solver.cloud``). On it: NEM with the scene
-defaults (``NemMethod()``), and FEM P2–P1 on the same α-shape triangles (PFEM's discretisation,
-``verification.infsup.mesh_from_domain``). Exact EBP velocity on the plate, v_r = 0 on the
-axis, exact traction on the rest. One JSON line per aspect and method: the α-shape's area over
-the film's (below 1 where it lost triangles), the relative velocity L² error on that domain
-(``verification.norms``) and the centre's thinning rate v_z at the top of the axis against EBP's
-−2Kh³. A 60 s spin stretches its cloud to A ≈ H/h(t) at the centre (every column keeps its
-layers while the film thins), so this is that cloud's spatial error, free of any history; it is
-a command, not a study of ``make verify``.
+``python -m verification.stretched_film [--layers N] [--aspects A ...] [--jitter J]`` lays ``N``
+node layers across a thin film (h = ``FILM_H``, radius ``FILM_R``, the flat-film scene's fluid) in
+columns s_r = A s_z apart, moves every interior node by a uniform offset of up to J spacings in
+each direction (fixed seed), and takes the α-shape in the local spacing (s_r, s_z), as a long run's
+cloud does (``nem.solver.cloud``). On it: NEM with the scene defaults (``NemMethod()``), and FEM
+P2–P1 on the same α-shape triangles (PFEM's discretisation,
+``verification.infsup.mesh_from_domain``). ``--metric`` triangulates the cloud, and takes NEM's
+natural neighbours and pressure-jump lengths, in the lattice's spacings (r/s_r, z/s_z)
+(``nem.geometry.alpha_shape(metric=...)``): the isotropic cloud it is in those units. Exact EBP
+velocity on the plate, v_r = 0 on the axis, exact traction on the rest. One JSON line per aspect
+and method: the α-shape's area over the film's (below 1 where it lost triangles), the relative
+velocity L² error on that domain (``verification.norms``) and the centre's thinning rate v_z at the
+top of the axis against EBP's −2Kh³. A 60 s spin stretches its cloud to A ≈ H/h(t) at the centre
+(every column keeps its layers while the film thins), so this is that cloud's spatial error, free
+of any history; it is a command, not a study of ``make verify``.
 """
 
 from __future__ import annotations
@@ -54,8 +56,9 @@ def stretched_lattice(layers: int, aspect: float, jitter: float, seed: int = 1) 
     return x, s
 
 
-def compare(layers: int, aspect: float, jitter: float) -> list[dict]:
-    """One line per method on the stretched cloud (module doc)."""
+def compare(layers: int, aspect: float, jitter: float, metric: bool = False) -> list[dict]:
+    """One line per method on the stretched cloud (module doc); ``metric``: the cloud
+    triangulated, and NEM's natural neighbours taken, in the lattice's spacings (r/s_r, z/s_z)."""
     x, s = stretched_lattice(layers, aspect, jitter)
     ex = exact_solutions.flat_film(
         FILM_H, eta=FILM["eta"], density=FILM["density"], omega=FILM["omega"]
@@ -76,7 +79,8 @@ def compare(layers: int, aspect: float, jitter: float) -> list[dict]:
         body_force=load,
         dirichlet=[(plate, 0, ex.velocity), (plate, 1, ex.velocity), (axis, 0, zero)],
         traction=(~plate, ex.traction),
-        spacing=np.tile(s, (len(x), 1)),
+        spacing=None if metric else np.tile(s, (len(x), 1)),
+        metric=tuple(s) if metric else None,
     )
     domain = nem.domain
     area = float(np.abs(signed_areas(domain.nodes, domain.triangles)).sum() / (FILM_R * FILM_H))
@@ -93,7 +97,8 @@ def compare(layers: int, aspect: float, jitter: float) -> list[dict]:
         traction={"free": ex.traction},
     )
     fem_top = np.argmin(np.sum((mesh.p.T - x[top]) ** 2, axis=1))  # the same node, renumbered
-    common = {"layers": layers, "aspect": aspect, "jitter": jitter, "nodes": len(x)}
+    common = {"layers": layers, "aspect": aspect, "jitter": jitter, "metric": metric}
+    common["nodes"] = len(x)
     common["area_fraction"] = area
     return [
         {
@@ -118,10 +123,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--layers", type=int, default=6)
     parser.add_argument("--aspects", type=float, nargs="+", default=[1.0, 2.0, 5.0, 10.0, 20.0])
     parser.add_argument("--jitter", type=float, default=0.15, metavar="J")
+    parser.add_argument(
+        "--metric", action="store_true", help="triangulate and interpolate in (r/s_r, z/s_z)"
+    )
     args = parser.parse_args(argv)
     for aspect in args.aspects:
         try:
-            lines = compare(args.layers, aspect, args.jitter)
+            lines = compare(args.layers, aspect, args.jitter, args.metric)
         except (BlowUp, ValueError) as exc:  # a solve that fails is a result: say why
             lines = [{"layers": args.layers, "aspect": aspect, "failed": str(exc)}]
         for line in lines:

@@ -10,7 +10,7 @@ each classified as plate (z = 0), axis (r = 0) or free surface (``nem.geometry.b
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.sparse import coo_matrix
@@ -71,6 +71,13 @@ class AlphaShape:
         The full triangulation (used to locate points).
     kept_index : numpy.ndarray, shape (n_simplices,)
         Index into `triangles` of each Delaunay simplex, -1 if it was dropped.
+    metric : (m_r, m_z)
+        The lengths the triangulation was made in: `delaunay` and the kept triangles are those
+        of the nodes (r/m_r, z/m_z), and natural neighbours are taken there
+        (``nem.interp``); `nodes`, `area` and `volume` are physical. (1, 1): Euclidean.
+    spacing : numpy.ndarray, shape (n, 2), or None
+        With a metric: the local spacing (s_r, s_z) of each node the triangles were judged
+        against, in physical lengths (None if none was given).
     """
 
     nodes: np.ndarray
@@ -86,6 +93,8 @@ class AlphaShape:
     orphans: np.ndarray
     delaunay: Delaunay = field(repr=False)
     kept_index: np.ndarray = field(repr=False)
+    metric: tuple[float, float] = (1.0, 1.0)
+    spacing: np.ndarray | None = field(default=None, repr=False)
 
 
 def alpha_shape(
@@ -97,6 +106,7 @@ def alpha_shape(
     spacing=None,
     inside=None,
     region=None,
+    metric=None,
 ) -> AlphaShape:
     """α-shape of a node cloud: Delaunay triangles with circumradius <= α·h.
 
@@ -130,6 +140,10 @@ def alpha_shape(
         last domain (:mod:`nem.geometry.polygon`). A triangle with a vertex on the surface (not
         all ``inside``) is kept iff its centroid lies inside (even–odd) and it is not flat, in
         place of α and the inside rule; the tie-backs below still apply.
+    metric : (m_r, m_z), optional
+        Triangulate, and judge every triangle, in the coordinates (r/m_r, z/m_z): a cloud
+        stretched m_r/m_z times in r is triangulated as the isotropic cloud it is in those
+        units. ``h``, ``spacing`` and ``region`` are then given in those units too.
 
     Returns
     -------
@@ -151,6 +165,21 @@ def alpha_shape(
     519-546. doi:10.1002/1097-0207(20001010)49:4<519::AID-NME958>3.0.CO;2-0
     """
     x = validate_nodes(nodes)
+    if metric is not None:
+        m = np.asarray(metric, dtype=float)
+        if m.shape != (2,) or not (np.isfinite(m).all() and (m > 0).all()):
+            raise InputError(f"metric must be two finite lengths (m_r, m_z) > 0, got {metric!r}")
+        if tri is not None:
+            raise InputError("a metric triangulates the scaled nodes itself: give no tri")
+        scaled = alpha_shape(x / m, alpha, h=h, spacing=spacing, inside=inside, region=region)
+        return replace(
+            scaled,
+            nodes=_frozen(x),
+            area=float(signed_areas(x, scaled.triangles).sum()),
+            volume=float(2.0 * np.pi * triangle_volumes(x, scaled.triangles).sum()),
+            metric=(float(m[0]), float(m[1])),
+            spacing=None if spacing is None else _frozen(np.asarray(spacing, float) * m),
+        )
     if region is not None and inside is None:
         raise InputError("a carried region needs the inside nodes (inside=...)")
     if not (np.isfinite(alpha) and alpha > 0):

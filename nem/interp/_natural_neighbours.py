@@ -63,16 +63,20 @@ def shape_functions(
 ) -> ShapeFunctions:
     """Sibson (``family=SIBSON``) or Laplace shape functions, and gradients, at ``points``.
 
-    Parameters and errors as :func:`nem.interp.sibson.sibson`.
+    Parameters and errors as :func:`nem.interp.sibson.sibson`. A domain triangulated in a metric
+    (``AlphaShape.metric``) has its natural neighbours, and φ, in those coordinates; the
+    gradients returned are the physical ones.
     """
     mesh = _mesh(nodes, domain)
-    x = _points(points)
+    metric = None if domain is None or domain.metric == (1.0, 1.0) else np.array(domain.metric)
+    physical = _points(points)
+    x = physical if metric is None else _read_only(physical / metric)
     t0, order = _locate(mesh, x, domain, containing)
     outside = np.flatnonzero(t0 < 0)
     if len(outside):
         i = int(outside[0])
         raise InputError(
-            f"point {i} at (r, z) = {fmt_point(x[i])} is outside {mesh.domain_name} "
+            f"point {i} at (r, z) = {fmt_point(physical[i])} is outside {mesh.domain_name} "
             f"({len(outside)} of {len(x)} points are outside)"
         )
     # rows in the walk's order: neighbouring points share cavity triangles, cached
@@ -85,7 +89,12 @@ def shape_functions(
     indptr, indices, *data = csr if order is None else _unpermuted(csr, order)
     shape = (len(x), len(mesh.nodes))
     matrices = [csr_matrix((d, indices.copy(), indptr.copy()), shape=shape) for d in data]
-    return ShapeFunctions(*matrices) if gradients else ShapeFunctions(matrices[0], None, None)
+    if not gradients:
+        return ShapeFunctions(matrices[0], None, None)
+    if metric is not None:  # ∂/∂r = (1/m_r) ∂/∂(r/m_r), likewise z
+        matrices[1] /= metric[0]
+        matrices[2] /= metric[1]
+    return ShapeFunctions(*matrices)
 
 
 def _points(points) -> np.ndarray:
@@ -126,6 +135,7 @@ def _mesh(nodes, domain: AlphaShape | None) -> _Mesh:
             )
         tri, triangles, neighbours = domain.delaunay, domain.triangles, domain.neighbours
         kept_index, name = domain.kept_index, f"the α-shape (alpha={domain.alpha})"
+        x = x / np.array(domain.metric)  # the coordinates it was triangulated in
     x, triangles = _read_only(x, float), _read_only(triangles, np.int32)
     circles = np.empty((len(triangles), 5))
     circumcircles(x, triangles, circles)

@@ -59,10 +59,15 @@ Sections and fields (``*`` = required; defaults otherwise)
     must be < split_length / 2); ``spacing`` ``"local"`` | ``"initial"``
     (``nem.choices.SPACINGS``): what α, split_length and remove_length are measured
     against, each node's local target spacing (s_r, s_z) that follows a thinning film (default)
-    or the initial spacing; ``carried_region`` bool (default true; needs ``spacing =
-    "local"``): a triangle with a vertex on the last domain's free surface is kept iff its
-    centroid lies inside that domain's boundary carried by the moved nodes, and a step whose
-    carried boundary crosses itself is retried smaller (``nem.geometry.alpha_shape(region=...)``).
+    or the initial spacing; ``metric`` ``"euclidean"`` | ``"spacing"``
+    (``nem.choices.METRICS``): the lengths the cloud is triangulated and its natural
+    neighbours taken in, Euclidean (default) or the cloud's median target spacing, so that a
+    film's cloud stretched in r is the isotropic cloud it is in those units (the same for NEM
+    and PFEM; ``verification.stretched_film --metric``); ``carried_region`` bool (default
+    true; needs ``spacing = "local"``): a triangle with a vertex on the last domain's free
+    surface is kept iff its centroid lies inside that domain's boundary carried by the moved
+    nodes, and a step whose carried boundary crosses itself is retried smaller
+    (``nem.geometry.alpha_shape(region=...)``).
 ``[fem]``
     ``mesh`` ``"structured"`` | ``"criss-cross"`` (default ``"structured"``); ``smoothing``
     ``"laplacian"`` | ``"harmonic"`` | ``"lagrangian"`` (interior vertices move with the fluid;

@@ -22,6 +22,7 @@ from nem.choices import (
     LINEAR_METHODS,
     MASSES,
     MESH_KINDS,
+    METRICS,
     NODAL_GRADIENTS,
     PRESSURES,
     REMESH_MIN_ANGLE,
@@ -169,6 +170,7 @@ class NemOptions(Section):
     split_length: float = rule_field(Number(ge=0, le=100), default=1.6)
     remove_length: float = rule_field(Number(ge=0, le=0.8), default=0.5)
     spacing: str = rule_field(Choice(SPACINGS), default="local")
+    metric: str = rule_field(Choice(METRICS), default="euclidean")
     alpha: float = rule_field(Number(gt=0, le=100), default=1.5)
     # the triangles at the surface kept iff inside the last domain's boundary, carried
     carried_region: bool = rule_field(Flag(), default=True)

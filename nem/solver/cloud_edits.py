@@ -93,6 +93,13 @@ class NodeState:
         return replace(self, **thinned)
 
 
+#: With ``nem.metric = "spacing"`` the metric's aspect m_r/m_z (or m_z/m_r) is capped here: the
+#: film's median spacing is not the rim's, whose s_z is the cloud's largest, and a metric as
+#: stretched as the thinnest film makes the rim a cloud stretched the other way, where a
+#: contact-line node can hang by a sliver (the ``nem.metric`` note of issue 30).
+METRIC_MAX_ASPECT = 10.0
+
+
 class CloudEdits:
     """Insertion, contact-line landing and removal of nodes (see the module docstring).
 
@@ -100,7 +107,10 @@ class CloudEdits:
     ----------
     options
         The scene's ``[nem]`` table: ``alpha``, ``split_length``, ``remove_length``,
-        ``carried_region``.
+        ``carried_region``, ``metric`` (``"spacing"``: every α-shape is triangulated in the
+        coordinates (r/m_r, z/m_z), m the median target spacing, so that a cloud stretched
+        like its film is triangulated, and its natural neighbours taken, as the isotropic cloud
+        it is in those units: ``tests/test_stretched_film.py``).
     local
         True where the cloud follows the film (``nem.spacing = "local"``).
     spacing
@@ -112,6 +122,7 @@ class CloudEdits:
         self.split_length = options.split_length
         self.remove_length = options.remove_length
         self.carried = options.carried_region
+        self.metric = options.metric
         self.local = local
         self.spacing = spacing
         # the last α-shape and the (nodes, target, inside, region) it was built from
@@ -136,8 +147,16 @@ class CloudEdits:
             and memo[4] is region
         ):
             return memo[3]
+        metric, spacing, polygon = None, target, region
+        if self.metric == "spacing":  # the α-criterion is the same in the scaled coordinates
+            metric = np.median(target, axis=0)
+            metric = np.maximum(metric, metric[::-1] / METRIC_MAX_ASPECT)
+            spacing = target / metric
+            polygon = None if region is None else region / metric
         try:
-            domain = alpha_shape(nodes, self.alpha, spacing=target, inside=inside, region=region)
+            domain = alpha_shape(
+                nodes, self.alpha, spacing=spacing, inside=inside, region=polygon, metric=metric
+            )
         except InputError as exc:  # coincident nodes: the step fails (and may be retried)
             raise BlowUp(f"α-shape failed: {exc}") from exc
         self._memo = (

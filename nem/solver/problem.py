@@ -154,6 +154,7 @@ def solve_on_nodes(
     surface_tension: tuple[NDArray, float] | None = None,
     capillary_force: str = CAPILLARY_FORMS[0],
     spacing: NDArray | None = None,
+    metric: tuple[float, float] | None = None,
 ) -> NodeSolution:
     """Solve on ``nodes`` (n, 2).
 
@@ -167,8 +168,10 @@ def solve_on_nodes(
         (``nem.choices.CAPILLARY_FORMS``).
     spacing : (n, 2) target spacings (s_r, s_z) the α-shape measures circumradii in (a long
         run's local spacing, ``nem.solver.cloud``); None: the cloud's mean spacing.
+    metric : (m_r, m_z) the lengths the cloud is triangulated and its natural neighbours taken
+        in (``nem.geometry.alpha_shape``; ``spacing`` is then in those units); None: Euclidean.
     """
-    domain = alpha_shape(nodes, method.alpha, spacing=spacing)
+    domain = alpha_shape(nodes, method.alpha, spacing=spacing, metric=metric)
     shape = SHAPE_FUNCTIONS[method.interpolant]
     rule = integration_rule(domain, method)
     q, n = len(rule.source_weights), len(nodes)

@@ -213,10 +213,20 @@ def pressure_jump_matrix(
     vanishes on a constant pressure, so the patch test still passes exactly. ``inertia`` = ρ c₀/Δt
     gives the transient weight of PSPG (Tezduyar 1992's τ with the 1/Δt term): the edge's
     viscous time |e|²ρ/η against Δt decides how much of the Stokes weight δ|e|²/η is kept.
+    On a domain triangulated in a metric, |e| is the edge's length measured in its ends' local
+    spacing s = (s_r, s_z) (``AlphaShape.spacing``; the metric itself without one) times
+    min(s_r, s_z): the element size across a stretched cell, as anisotropic stabilisations take
+    it, and |e| itself wherever the cloud is isotropic.
     """
     tri, x = domain.triangles, domain.nodes
     i, j = unique_edges(tri)[0].T
-    length2 = np.sum((x[i] - x[j]) ** 2, axis=1)
+    if domain.metric == (1.0, 1.0):
+        length2 = np.sum((x[i] - x[j]) ** 2, axis=1)
+    else:
+        s = np.asarray(domain.metric) if domain.spacing is None else domain.spacing
+        s = np.broadcast_to(s, x.shape)
+        local = 0.5 * (s[i] + s[j])
+        length2 = np.sum(((x[i] - x[j]) / local * local.min(axis=1)[:, None]) ** 2, axis=1)
     w = delta * length2 / (eta + inertia * length2) * 0.5 * (x[i, 0] + x[j, 0])
     n = len(x)
     lap = sp.csr_matrix(
