@@ -360,7 +360,7 @@ def test_is_the_proposed_step_the_tightest_criterion_with_orientation_only_when_
 def test_is_a_solve_with_a_node_far_faster_than_the_step_before_refused(monkeypatch):
     import dataclasses
 
-    from nem.solver import cloud_stepper as stepper_module
+    from nem.solver import timestep as stepper_module
 
     scene = load_scene("scenes/paper_drop.toml").with_overrides({"geometry.nodes": 200})
     stepper = NemStepper(scene)

@@ -14,6 +14,7 @@ from nem.io import validate_summary
 from nem.physics import constitutive
 from nem.registry import make_stepper
 from nem.scene import load_scene
+from nem.solver import cloud_stepper
 from nem.solver.problem import NemMethod, solve_on_nodes
 from nem.solver.stepper import NemStepper
 from nem.solver.stokes import pressure_jump_matrix
@@ -249,7 +250,7 @@ def test_stretched_material_edges_get_new_nodes(monkeypatch):
     stretch = np.column_stack([x[:, 0] / scene.time.dt, np.zeros(n0)])
     monkeypatch.setattr(stepper, "solution", StokesSolution(stretch, np.zeros(n0), np.zeros(n0)))
     # the 5-spacing guard would (rightly) refuse this artificial step
-    monkeypatch.setattr(stepper, "_check_displacement", lambda dt, v: None)
+    monkeypatch.setattr(cloud_stepper, "check_displacement", lambda dt, v, s: None)
     stepper.advance(scene.time.dt)
     n1 = len(stepper.nodes)
     assert n1 > n0

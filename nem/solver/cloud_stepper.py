@@ -28,7 +28,7 @@ import time
 import numpy as np
 from numpy.typing import NDArray
 
-from nem.errors import BlowUp, InputError, StepRejected
+from nem.errors import BlowUp, InputError
 from nem.geometry.alpha_shape import ON_FREE
 from nem.geometry.boundary import nearest_distances, on_line, plate_and_axis
 from nem.geometry.delaunay import nodal_spacing
@@ -51,18 +51,14 @@ from nem.solver.discretisation import (
 )
 from nem.solver.timestep import (
     CAPILLARY_GROWTH,
-    MAX_STEP_SPACINGS,
     TimeStep,
     capillary_bound,
+    check_displacement,
+    check_speed_jump,
     proposed_step,
     step_or_restore,
-    travel,
 )
 from nem.solver.volume import polygon_volume, restore_moved_volume
-
-# A solve whose fastest node moves this many times the fastest of the step before is refused:
-# Stokes flow changes smoothly with the geometry, and such a jump is a node held by a sliver.
-SPEED_JUMP = 100.0
 
 # What a failed step restores (every update rebinds these attributes, none mutates them).
 STATE = (
@@ -255,8 +251,7 @@ class CloudStepper:
         return NodeState(**{name: getattr(self, name) for name in (*NODE_ARRAYS, *HISTORIES)})
 
     def adopt(self, state: NodeState, record: dict | None = None) -> None:
-        """Adopt ``state`` (an edit's, or one to solve on) and add the edit's ``record`` to the
-        step's."""
+        """Adopt ``state`` (an edit's, or one to solve on), adding the edit's ``record``."""
         for name in (*NODE_ARRAYS, *HISTORIES):
             setattr(self, name, getattr(state, name))
         self.cloud_record = {**self.cloud_record, **(record or {})}
@@ -297,7 +292,7 @@ class CloudStepper:
         """Orientation, move, cloud, solve (``advance`` restores the state if this fails)."""
         # refuse a step that would tangle the cloud before any work is spent on it (the
         # orientation update of a huge ‖Δt L‖ is bounded, but pointless)
-        self._check_displacement(dt, self.solution.velocity)
+        check_displacement(dt, self.solution.velocity, self.target)
         start, start_domain, start_a = self.nodes.copy(), self.domain, self.a
         fastest = float(np.linalg.norm(self.solution.velocity, axis=1).max())
         update = self.scene.time.position_update
@@ -339,7 +334,7 @@ class CloudStepper:
             self.adopt(*edits.remove_crowded(state, start_domain, waiting, retired, self.region))
         self.solve(dt)
         self.region = None
-        self._check_speed_jump(fastest)
+        check_speed_jump(self.nodes, self.solution.velocity, fastest)
         if self.history is not None:
             self.history = self.history.advanced(self.solution.velocity, dt)
         if self.gradient_history is not None:
@@ -413,35 +408,13 @@ class CloudStepper:
         corrected = polygon_volume(self.nodes, edges)
         self.cloud_record = {**self.cloud_record, "volume_corrected": corrected - moved}
 
-    def _check_speed_jump(self, before: float) -> None:
-        """Refuse (BlowUp) a solve whose fastest node is SPEED_JUMP × ``before`` or more."""
-        speed = np.linalg.norm(self.solution.velocity, axis=1)
-        i = int(np.argmax(speed))
-        if before > 0.0 and not speed[i] < SPEED_JUMP * before:  # also catches NaN
-            raise BlowUp(
-                f"node {i} at {self.nodes[i].tolist()} moves at {speed[i]:.3g} m/s, "
-                f"{speed[i] / before:.3g}× the fastest node of the step before (limit "
-                f"{SPEED_JUMP:g}×): the cloud holds it by a sliver"
-            )
-
-    def _check_displacement(self, dt: float, velocity: NDArray) -> None:
-        """Refuse (StepRejected) a move of ``dt`` beyond MAX_STEP_SPACINGS local spacings."""
-        jump = dt * float(np.max(travel(velocity, self.target)))
-        if not jump <= MAX_STEP_SPACINGS:  # also catches NaN
-            retry = 0.9 * dt * MAX_STEP_SPACINGS / jump if np.isfinite(jump) else 0.0
-            raise StepRejected(
-                f"nodes would move {jump:.3g} spacings in one move of {dt:g} s "
-                f"(limit {MAX_STEP_SPACINGS}): the time step is too large for this flow",
-                retry,
-            )
-
     def _move(self, start: NDArray, dt: float, velocity: NDArray) -> NDArray:
         """x ← start + dt v; nodes reaching the plate are put on it and stick (``contact.land``),
         nodes reaching the axis join it (``contact.join_axis``).
 
         Returns the nodes left waiting beside the plate or the axis (indices).
         """
-        self._check_displacement(dt, velocity)
+        check_displacement(dt, velocity, self.target)
         moved, self.on_plate, waiting = land(
             start, start + dt * velocity, self.on_plate, self.spacing
         )

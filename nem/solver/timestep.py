@@ -105,6 +105,35 @@ def travel(velocity: ArrayLike, spacing: ArrayLike) -> NDArray:
     return np.linalg.norm(v / s, axis=1)
 
 
+# A solve whose fastest node moves this many times the fastest of the step before is refused:
+# Stokes flow changes smoothly with the geometry, and such a jump is a node held by a sliver.
+SPEED_JUMP = 100.0
+
+
+def check_speed_jump(nodes: NDArray, velocity: NDArray, before: float) -> None:
+    """Refuse (BlowUp) a solve whose fastest node is SPEED_JUMP × ``before`` or more."""
+    speed = np.linalg.norm(velocity, axis=1)
+    i = int(np.argmax(speed))
+    if before > 0.0 and not speed[i] < SPEED_JUMP * before:  # also catches NaN
+        raise BlowUp(
+            f"node {i} at {nodes[i].tolist()} moves at {speed[i]:.3g} m/s, "
+            f"{speed[i] / before:.3g}× the fastest node of the step before (limit "
+            f"{SPEED_JUMP:g}×): the cloud holds it by a sliver"
+        )
+
+
+def check_displacement(dt: float, velocity: NDArray, spacing: NDArray) -> None:
+    """Refuse (StepRejected) a move of ``dt`` beyond MAX_STEP_SPACINGS local spacings."""
+    jump = dt * float(np.max(travel(velocity, spacing)))
+    if not jump <= MAX_STEP_SPACINGS:  # also catches NaN
+        retry = 0.9 * dt * MAX_STEP_SPACINGS / jump if np.isfinite(jump) else 0.0
+        raise StepRejected(
+            f"nodes would move {jump:.3g} spacings in one move of {dt:g} s "
+            f"(limit {MAX_STEP_SPACINGS}): the time step is too large for this flow",
+            retry,
+        )
+
+
 def displacement_bound(velocity: ArrayLike, spacing: ArrayLike, limit: float) -> float:
     """Largest Δt with max_i |S_i⁻¹ v_i| Δt <= limit (see :func:`travel`)."""
     return _bound(limit, travel(velocity, spacing))
