@@ -10,7 +10,7 @@ from nem.geometry.boundary import plate_and_axis
 from nem.geometry.delaunay import circumcircles, oriented, triangle_volumes, triangulate
 from nem.layout import initial_nodes
 from nem.scene import load_scene
-from nem.solver import cloud
+from nem.solver import cloud, cloud_stepper
 from nem.solver.stepper import NemStepper
 
 LOCAL = {"nem.spacing": "local", "nem.remove_length": 0.5, "geometry.nodes": 300}
@@ -298,7 +298,7 @@ def test_do_new_nodes_get_the_sibson_interpolant_of_a_on_the_old_domain(monkeypa
     start = x.copy()
     stretch = np.column_stack([x[:, 0] / scene.time.dt, np.zeros(n0)])
     monkeypatch.setattr(stepper, "solution", StokesSolution(stretch, np.zeros(n0), np.zeros(n0)))
-    monkeypatch.setattr(stepper, "_check_displacement", lambda dt, v: None)
+    monkeypatch.setattr(cloud_stepper, "check_displacement", lambda dt, v, s: None)
     stepper.advance(scene.time.dt)
     new = stepper.a[n0:]
     assert len(new) > 0

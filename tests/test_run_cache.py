@@ -78,7 +78,7 @@ def test_the_long_run_studies_share_their_nem_spins(folder, monkeypatch):
     """spin_long's NEM runs are spin_ensemble's members 0 and spin_steps' ×1 run."""
     computed = []
 
-    def fake(label, key, scene, solver, nodes):
+    def fake(label, key, scene, solver, nodes, progress):
         computed.append(key)
         return study_spin_long.LongRun(
             label, key, solver, scene.suspension.Np, "ok", None, [], 0.0, {}
