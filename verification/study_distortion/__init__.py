@@ -8,6 +8,9 @@ field (``verification.study_distortion.drop_nodes``) is imposed on them as a man
 solution, and NEM and the PFEM pairs (P2–P1, MINI) on the α-shape triangles of the same nodes
 are measured against it.
 (d) the paper drop itself with NEM and ALE FEM: mesh quality over time, failure, volume drift.
+(e) the stretched film: a thin film's cloud with columns many layer spacings apart, NEM and
+P2–P1 on the same triangles, Euclidean and in the cloud's spacing
+(``verification.study_distortion.stretched``).
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ import numpy as np
 from verification.methods import METHODS
 from verification.study_distortion.paper_drop import paper_drop
 from verification.study_distortion.problem import H, R, jitter, shear
+from verification.study_distortion.stretched import stretched
 from verification.study_distortion.sweeps import sweep
 
 
@@ -94,3 +98,4 @@ stays invertible for γ < 1 while the cells near (R, H) are squeezed by 1 − γ
     )
     plt.close(fig)
     paper_drop(report, report.quick)
+    stretched(report, report.quick)
