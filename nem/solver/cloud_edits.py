@@ -96,7 +96,8 @@ class NodeState:
 #: With ``nem.metric = "spacing"`` the metric's aspect m_r/m_z (or m_z/m_r) is capped here: the
 #: film's median spacing is not the rim's, whose s_z is the cloud's largest, and a metric as
 #: stretched as the thinnest film makes the rim a cloud stretched the other way, where a
-#: contact-line node can hang by a sliver (the ``nem.metric`` note of issue 30).
+#: contact-line node can hang by a sliver (``python -m verification.spin_refinement nem 500
+#: --set suspension.Np=0 --set nem.metric=spacing`` shows it with the cap lifted).
 METRIC_MAX_ASPECT = 10.0
 
 
@@ -110,7 +111,7 @@ class CloudEdits:
         ``carried_region``, ``metric`` (``"spacing"``: every α-shape is triangulated in the
         coordinates (r/m_r, z/m_z), m the median target spacing, so that a cloud stretched
         like its film is triangulated, and its natural neighbours taken, as the isotropic cloud
-        it is in those units: ``tests/test_stretched_film.py``).
+        it is in those units: ``tests/test_metric.py``).
     local
         True where the cloud follows the film (``nem.spacing = "local"``).
     spacing
