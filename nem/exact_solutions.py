@@ -116,6 +116,11 @@ def film_thickness(t: ArrayLike, h0: float, *, density: float, omega: float, vis
     return h0 / np.sqrt(1.0 + 4.0 * k * h0**2 * np.asarray(t, dtype=float))
 
 
+def thinning_rate(h: ArrayLike, *, density: float, omega: float, viscosity: float):
+    """EBP's dh/dt = −2ρω²h³/(3η) of a uniform film of thickness ``h``."""
+    return -2.0 * density * omega**2 * np.asarray(h, dtype=float) ** 3 / (3.0 * viscosity)
+
+
 def slip_film_coordinate(h: ArrayLike, slip_length: float) -> NDArray:
     """Y(h), which grows as 4Kt in a uniform film on a plate of Navier slip length λ.
 

@@ -29,7 +29,6 @@ from fem_baseline import mesh_rectangle, solve_stokes
 from nem import exact_solutions
 from nem.errors import BlowUp
 from nem.geometry.boundary import plate_and_axis, rectangle_sides
-from nem.geometry.delaunay import signed_areas
 from nem.solver.problem import NemMethod, solve_on_nodes
 from verification import norms
 from verification.infsup import mesh_from_domain
@@ -83,9 +82,12 @@ def compare(layers: int, aspect: float, jitter: float, metric: bool = False) -> 
         metric=tuple(s) if metric else None,
     )
     domain = nem.domain
-    area = float(np.abs(signed_areas(domain.nodes, domain.triangles)).sum() / (FILM_R * FILM_H))
     norm = norms.exact_norms(nem.cells, ex)["velocity_l2"]
-    rate = -2.0 * k * FILM_H**3 / (3.0 * FILM["eta"])  # EBP's dh/dt
+    rate = float(
+        exact_solutions.thinning_rate(
+            FILM_H, density=FILM["density"], omega=FILM["omega"], viscosity=FILM["eta"]
+        )
+    )
     top = np.flatnonzero(axis)[np.argmax(x[axis, 1])]
     mesh = mesh_from_domain(domain)
     fem = solve_stokes(
@@ -99,7 +101,7 @@ def compare(layers: int, aspect: float, jitter: float, metric: bool = False) -> 
     fem_top = np.argmin(np.sum((mesh.p.T - x[top]) ** 2, axis=1))  # the same node, renumbered
     common = {"layers": layers, "aspect": aspect, "jitter": jitter, "metric": metric}
     common["nodes"] = len(x)
-    common["area_fraction"] = area
+    common["area_fraction"] = domain.area / (FILM_R * FILM_H)
     return [
         {
             **common,

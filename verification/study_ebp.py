@@ -134,7 +134,9 @@ def _film_run(method: str, nodes: int, steps: int, dt: float) -> dict:
             rec["t"], h0, density=f.density, omega=f.omega, viscosity=f.viscosity
         )
     )
-    rate_ex = -2.0 * f.density * f.omega**2 * h0**3 / (3.0 * f.viscosity)
+    rate_ex = float(
+        nem_exact.thinning_rate(h0, density=f.density, omega=f.omega, viscosity=f.viscosity)
+    )
     # NEM nodes are material: the volume should stay. The FEM mesh is a fixed window r <= R of
     # the infinite film (its lateral nodes do not move out), so its volume should follow h(t).
     expected_volume = h_ex / h0 if SOLVERS.get(method, ("nem",))[0].startswith("fem") else 1.0

@@ -143,7 +143,7 @@ def alpha_shape(
     metric : (m_r, m_z), optional
         Triangulate, and judge every triangle, in the coordinates (r/m_r, z/m_z): a cloud
         stretched m_r/m_z times in r is triangulated as the isotropic cloud it is in those
-        units. ``h``, ``spacing`` and ``region`` are then given in those units too.
+        units. ``spacing`` and ``region`` stay physical (scaled here); ``h`` is in those units.
 
     Returns
     -------
@@ -171,14 +171,23 @@ def alpha_shape(
             raise InputError(f"metric must be two finite lengths (m_r, m_z) > 0, got {metric!r}")
         if tri is not None:
             raise InputError("a metric triangulates the scaled nodes itself: give no tri")
-        scaled = alpha_shape(x / m, alpha, h=h, spacing=spacing, inside=inside, region=region)
+        local = None if spacing is None else np.asarray(spacing, dtype=float)
+        polygon = None if region is None else np.asarray(region, dtype=float) / m
+        scaled = alpha_shape(
+            x / m,
+            alpha,
+            h=h,
+            spacing=None if local is None else local / m,
+            inside=inside,
+            region=polygon,
+        )
         return replace(
             scaled,
             nodes=_frozen(x),
             area=float(signed_areas(x, scaled.triangles).sum()),
             volume=float(2.0 * np.pi * triangle_volumes(x, scaled.triangles).sum()),
             metric=(float(m[0]), float(m[1])),
-            spacing=None if spacing is None else _frozen(np.asarray(spacing, float) * m),
+            spacing=None if local is None else _frozen(local),
         )
     if region is not None and inside is None:
         raise InputError("a carried region needs the inside nodes (inside=...)")

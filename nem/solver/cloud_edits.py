@@ -148,15 +148,13 @@ class CloudEdits:
             and memo[4] is region
         ):
             return memo[3]
-        metric, spacing, polygon = None, target, region
+        metric = None
         if self.metric == "spacing":  # the α-criterion is the same in the scaled coordinates
             metric = np.median(target, axis=0)
             metric = np.maximum(metric, metric[::-1] / METRIC_MAX_ASPECT)
-            spacing = target / metric
-            polygon = None if region is None else region / metric
         try:
             domain = alpha_shape(
-                nodes, self.alpha, spacing=spacing, inside=inside, region=polygon, metric=metric
+                nodes, self.alpha, spacing=target, inside=inside, region=region, metric=metric
             )
         except InputError as exc:  # coincident nodes: the step fails (and may be retried)
             raise BlowUp(f"α-shape failed: {exc}") from exc

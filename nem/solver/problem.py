@@ -169,7 +169,7 @@ def solve_on_nodes(
     spacing : (n, 2) target spacings (s_r, s_z) the α-shape measures circumradii in (a long
         run's local spacing, ``nem.solver.cloud``); None: the cloud's mean spacing.
     metric : (m_r, m_z) the lengths the cloud is triangulated and its natural neighbours taken
-        in (``nem.geometry.alpha_shape``; ``spacing`` is then in those units); None: Euclidean.
+        in (``nem.geometry.alpha_shape``); None: Euclidean.
     """
     domain = alpha_shape(nodes, method.alpha, spacing=spacing, metric=metric)
     shape = SHAPE_FUNCTIONS[method.interpolant]

@@ -220,13 +220,10 @@ def pressure_jump_matrix(
     """
     tri, x = domain.triangles, domain.nodes
     i, j = unique_edges(tri)[0].T
-    if domain.metric == (1.0, 1.0):
-        length2 = np.sum((x[i] - x[j]) ** 2, axis=1)
-    else:
-        s = np.asarray(domain.metric) if domain.spacing is None else domain.spacing
-        s = np.broadcast_to(s, x.shape)
-        local = 0.5 * (s[i] + s[j])
-        length2 = np.sum(((x[i] - x[j]) / local * local.min(axis=1)[:, None]) ** 2, axis=1)
+    s = np.asarray(domain.metric) if domain.spacing is None else domain.spacing
+    s = np.broadcast_to(s, x.shape)  # Euclidean: s = (1, 1), and the length is |e| exactly
+    local = 0.5 * (s[i] + s[j])
+    length2 = np.sum(((x[i] - x[j]) / local * local.min(axis=1)[:, None]) ** 2, axis=1)
     w = delta * length2 / (eta + inertia * length2) * 0.5 * (x[i, 0] + x[j, 0])
     n = len(x)
     lap = sp.csr_matrix(
