@@ -234,6 +234,7 @@ def test_are_the_defaults_the_cloud_that_follows_the_film():
         True,
     )
     assert (scene.time.position_update, scene.time.volume_correction) == ("ab2", True)
+    assert scene.nem.metric == "spacing"
 
 
 def test_does_the_seed_scheme_give_the_seeds_settings_under_the_keys_a_scene_leaves_out():
@@ -244,6 +245,7 @@ def test_does_the_seed_scheme_give_the_seeds_settings_under_the_keys_a_scene_lea
         False,
     )
     assert (seed.time.position_update, seed.time.volume_correction) == ("euler", False)
+    assert seed.nem.metric == "euclidean"
     stated = parse_scene({**variant(time__position_update="midpoint"), "scheme": "seed"})
     assert stated.time.position_update == "midpoint"
     assert stated.nem.spacing == "initial"

@@ -14,8 +14,9 @@ Sections and fields (``*`` = required; defaults otherwise)
 ``name`` (default: the file stem), ``description`` (default ``""``), ``scheme`` ``"film"``
 (default: every field below at its default, the cloud that follows the thinning film) |
 ``"seed"`` (Cueto et al. 2008's scheme for the fields the scene leaves out: ``nem.spacing =
-"initial"``, ``nem.remove_length = 0``, ``nem.carried_region = false``, ``time.position_update =
-"euler"``, ``time.volume_correction = false``; ``nem.scene.schema.SCHEMES``)
+"initial"``, ``nem.remove_length = 0``, ``nem.carried_region = false``, ``nem.metric =
+"euclidean"``, ``time.position_update = "euler"``, ``time.volume_correction = false``;
+``nem.scene.schema.SCHEMES``)
 
 ``[fluid]`` *
     ``viscosity`` * [Pa s] > 0; ``density`` * [kg/m3] > 0; exactly one of ``omega`` [rad/s] >= 0
@@ -61,9 +62,10 @@ Sections and fields (``*`` = required; defaults otherwise)
     against, each node's local target spacing (s_r, s_z) that follows a thinning film (default)
     or the initial spacing; ``metric`` ``"euclidean"`` | ``"spacing"``
     (``nem.choices.METRICS``): the lengths the cloud is triangulated and its natural
-    neighbours taken in, Euclidean (default) or the cloud's median target spacing, so that a
-    film's cloud stretched in r is the isotropic cloud it is in those units (the same for NEM
-    and PFEM; ``verification.stretched_film --metric``); ``carried_region`` bool (default
+    neighbours taken in (NEM and PFEM alike): the cloud's median target spacing (default), so
+    that a film's cloud stretched in r is the isotropic cloud it is in those units
+    (``verification.stretched_film --metric``), or Euclidean, the seed's plain Delaunay;
+    ``carried_region`` bool (default
     true; needs ``spacing = "local"``): a triangle with a vertex on the last domain's free
     surface is kept iff its centroid lies inside that domain's boundary carried by the moved
     nodes, and a step whose carried boundary crosses itself is retried smaller

@@ -63,11 +63,17 @@ CAPILLARY_SCHEMES = ("explicit", "semi-implicit")
 #: Named schemes (the scene's top-level ``scheme``) and the defaults each gives the fields a
 #: scene leaves out. "film" (the default) is the field defaults: the cloud that follows the
 #: thinning film (docs/decisions/0014-film-scheme-defaults.md); "seed" is Cueto et al. 2008's:
-#: α against the initial spacing, no removal, no carried region, Euler positions, no correction.
+#: α against the initial spacing, no removal, no carried region, the plain (Euclidean) Delaunay,
+#: Euler positions, no correction.
 SCHEMES: dict[str, dict[str, dict[str, Any]]] = {
     "film": {},
     "seed": {
-        "nem": {"spacing": "initial", "remove_length": 0.0, "carried_region": False},
+        "nem": {
+            "spacing": "initial",
+            "remove_length": 0.0,
+            "carried_region": False,
+            "metric": "euclidean",
+        },
         "time": {
             "position_update": "euler",
             "volume_correction": False,
@@ -170,7 +176,7 @@ class NemOptions(Section):
     split_length: float = rule_field(Number(ge=0, le=100), default=1.6)
     remove_length: float = rule_field(Number(ge=0, le=0.8), default=0.5)
     spacing: str = rule_field(Choice(SPACINGS), default="local")
-    metric: str = rule_field(Choice(METRICS), default="euclidean")
+    metric: str = rule_field(Choice(METRICS), default="spacing")
     alpha: float = rule_field(Number(gt=0, le=100), default=1.5)
     # the triangles at the surface kept iff inside the last domain's boundary, carried
     carried_region: bool = rule_field(Flag(), default=True)
