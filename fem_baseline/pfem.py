@@ -54,7 +54,6 @@ from fem_baseline.quality import mesh_quality
 from fem_baseline.stokes import StokesSolution, solve_stokes
 from nem.errors import BlowUp
 from nem.linalg import LINEAR_RECORD, LinearSolver
-from nem.physics import kinematics
 from nem.scene import Scene
 from nem.solver.cloud_stepper import CloudStepper
 from nem.solver.discretisation import CloudProblem, InertiaStep
@@ -198,9 +197,7 @@ class PfemOnCloud:
 
     def velocity_gradient(self, solution: PfemSolution) -> NDArray:
         """L (n, 3, 3) at the vertices from the projected element gradients (module doc)."""
-        fem = solution.fem
-        g = fem.velocity_gradient_at_vertices()
-        return kinematics.velocity_gradient(self.nodes[:, 0], fem.u_r, *g.T)
+        return solution.fem.velocity_gradient_tensor()
 
     def kinetic_energy(self, solution: PfemSolution, density: float, mass_kind: str) -> float:
         """E = ½ ρ ∫ |v|² dV = π ρ uᵀ M u of the element field (consistent mass)."""

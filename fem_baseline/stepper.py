@@ -47,7 +47,7 @@ from nem.geometry.boundary import edge_spacing, plate_and_axis
 from nem.geometry.delaunay import triangle_volumes
 from nem.io import Snapshot, header_for
 from nem.linalg import LINEAR_RECORD, LinearSolver
-from nem.physics import kinematics, orientation
+from nem.physics import orientation
 from nem.scene import RING_SHAPES, Scene
 from nem.solver.inertia import VelocityHistory
 from nem.solver.timestep import TimeStep, capillary_bound, proposed_step, step_or_restore
@@ -168,7 +168,7 @@ class FemStepper:
         sol = self.solution
         return proposed_step(
             self.scene.time,
-            self._vertex_gradient(sol),
+            sol.velocity_gradient_tensor(),
             sol.velocity_at_vertices(),
             edge_spacing(self.mesh.p.T, self.mesh.t.T),
             a=self.a if self.evolve_a else None,
@@ -235,7 +235,7 @@ class FemStepper:
             v = sol.velocity_at_vertices()
             half, w = self._moved(self.mesh, v, 0.5 * dt)
             if self.evolve_a:
-                a = self._transport(half, w, v, self._vertex_gradient(sol), 0.5 * dt)
+                a = self._transport(half, w, v, sol.velocity_gradient_tensor(), 0.5 * dt)
             else:
                 a = self.a
             sol = self._solve(half, a, self._inertia(w, 0.5 * dt, "euler"))
@@ -256,7 +256,7 @@ class FemStepper:
             if adams:
                 L = self.gradient_history.extrapolated(dt).reshape(-1, 3, 3)
             else:
-                L = self._vertex_gradient(sol)
+                L = sol.velocity_gradient_tensor()
             self.a = self._transport(new, w, v, L, dt)
         self.mesh = new
         self.solution = self._solve(new, self.a, self._inertia(w, dt))
@@ -423,17 +423,9 @@ class FemStepper:
         return sol
 
     @staticmethod
-    def _vertex_gradient(sol: StokesSolution) -> NDArray:
-        """Velocity gradient L (n, 3, 3) at the vertices of the mesh ``sol`` was solved on."""
-        v = sol.velocity_at_vertices()
-        g = sol.velocity_gradient_at_vertices()
-        r = sol.velocity_basis.mesh.p[0]
-        return kinematics.velocity_gradient(r, v[:, 0], *g.T)
-
-    @classmethod
-    def _flat_gradient(cls, sol: StokesSolution) -> NDArray:
-        """``_vertex_gradient`` as (n, 9), the shape the gradient history carries."""
-        return cls._vertex_gradient(sol).reshape(-1, 9)
+    def _flat_gradient(sol: StokesSolution) -> NDArray:
+        """L at the vertices as (n, 9), the shape the gradient history carries."""
+        return sol.velocity_gradient_tensor().reshape(-1, 9)
 
     def _transport(self, new: MeshTri, w: NDArray, v: NDArray, L: NDArray, dt: float) -> NDArray:
         """Orientation at the new vertices: semi-Lagrangian transport with the vertex velocity

@@ -38,7 +38,7 @@ from fem_baseline import forms
 from fem_baseline.pairs import Pair, get_pair
 from nem.geometry.delaunay import area_average_to_nodes
 from nem.linalg import LinearSolver, SaddlePoint, SingularSystem, krylov_tolerance
-from nem.physics import capillarity, constitutive
+from nem.physics import capillarity, constitutive, kinematics
 
 __all__ = ["StokesSolution", "solve_stokes", "pressure_nullity"]
 
@@ -143,6 +143,12 @@ class StokesSolution:
             for c in range(4):
                 np.add.at(load[c], p1.element_dofs[i], (comps[c] * wphi).sum(axis=1))
         return splu(asm(_p1_mass, p1).tocsc()).solve(load.T)
+
+    def velocity_gradient_tensor(self) -> NDArray[np.float64]:
+        """L (n, 3, 3) at the vertices, hoop rate u_r/r included (``nem.physics.kinematics``),
+        from ``velocity_gradient_at_vertices``."""
+        g = self.velocity_gradient_at_vertices()
+        return kinematics.velocity_gradient(self.mesh.p[0], self.u_r, *g.T)
 
     @property
     def cells(self) -> NDArray[np.float64]:
