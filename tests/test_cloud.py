@@ -163,6 +163,26 @@ def test_does_the_radial_spacing_keep_the_target_node_count_within_the_budget():
         assert rule.radial(domain, s_z) == pytest.approx(expected, rel=1e-12)
 
 
+def test_is_the_graded_radial_spacing_at_most_g_max_r_h_and_the_budgets_elsewhere():
+    # a film 1 × h (h = 0.2, 4 layers) on a budget that allows s_r = 0.5: with grading g the
+    # radial target is min(0.5, g max(r, h)) at every node, and g = 0 leaves it uniform
+    nodes, dr, h = staggered_film(columns=20, layers=4, aspect=1.0)
+    domain = alpha_shape(nodes, 1.5, h=dr)
+    layers = np.full(len(nodes), 4.0)
+    budget = round(4.0 / (cloud.NODE_BUDGET * 0.5))  # the N₀ whose budget gives s_r = 0.5
+    plain = cloud.SpacingRule(initial=dr, nodes=budget, local=True).target(domain, layers, dr)
+    np.testing.assert_allclose(plain[:, 0], 0.5, rtol=1e-12)
+    for g in (0.25, 1.0):
+        rule = cloud.SpacingRule(initial=dr, nodes=budget, local=True, grading=g)
+        graded = rule.target(domain, layers, dr)
+        top = cloud.film_thickness(domain, nodes[:, 0], np.full(len(nodes), dr))
+        np.testing.assert_allclose(top, h, rtol=1e-12)
+        thick = np.maximum(top, nodes[:, 1])
+        expected = np.minimum(0.5, g * np.maximum(nodes[:, 0], thick))
+        np.testing.assert_allclose(graded[:, 0], expected, rtol=1e-12)
+        np.testing.assert_array_equal(graded[:, 1], plain[:, 1])  # s_z is not graded
+
+
 def test_does_a_contact_node_with_no_film_above_it_take_the_thinnest_spacing_of_the_film():
     # a film 2 × 1 with a plate node at r = 3 beyond it: within a window of s_r = 0.5 that node
     # sees only itself (a surface node at z = 0), so h = 0 there; its s_z must stay positive

@@ -32,6 +32,27 @@ def test_does_a_midpoint_refinement_keep_flags_on_boundary_edges_only():
     np.testing.assert_allclose(fine.target, 0.5)
 
 
+def test_does_a_radial_refinement_within_a_radius_split_only_the_radial_edges_there():
+    """A 3 × 1 strip of unit squares (target spacing 1): with ``within=1.5`` and ``radial`` only
+    the plate and top edges of the first square (both ends at r < 1.5, longer in r than in z)
+    get midpoints; their targets and those of the nodes at r < 1.5 are halved in r alone."""
+    nodes = np.array([[x, z] for z in (0.0, 1.0) for x in (0.0, 1.0, 2.0, 3.0)])
+    triangles = np.array(
+        [[k, k + 1, k + 5] for k in range(3)] + [[k, k + 5, k + 4] for k in range(3)]
+    )
+    n = len(nodes)
+    state = NodeState(
+        nodes, np.zeros(n, bool), np.zeros((n, 3, 3)), None, np.ones((n, 2)),
+        nodes[:, 1] == 0.0, nodes[:, 0] == 0.0, np.zeros(n, bool), None, None,
+    )  # fmt: skip
+    fine = refined(state, triangles, within=1.5, radial=True)
+    np.testing.assert_allclose(fine.nodes[n:], [[0.5, 0.0], [0.5, 1.0]])
+    near = fine.nodes[:, 0] < 1.5
+    np.testing.assert_allclose(fine.target[near], [[0.5, 1.0]] * near.sum())
+    np.testing.assert_allclose(fine.target[~near], 1.0)
+    assert fine.on_plate[n] and not fine.on_plate[n + 1]
+
+
 def test_do_both_methods_approach_one_solution_on_the_same_refined_state():
     """A 150-node drop spun 0.5 s, refined once: each level is the same domain for both
     methods (volume to round-off), and their axis velocities move closer on refinement."""

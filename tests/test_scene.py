@@ -77,6 +77,11 @@ MALFORMED = [
     (variant(nem={"gauss_order": 0}), "nem.gauss_order"),
     (variant(nem={"pressure": "edge"}), "nem.pressure"),
     (variant(nem={"carried_region": True, "spacing": "initial"}), "nem.carried_region"),
+    (variant(nem={"radial_grading": -0.5}), "nem.radial_grading"),
+    (
+        variant(nem={"radial_grading": 0.5, "spacing": "initial", "carried_region": False}),
+        "nem.radial_grading",
+    ),
     (variant(fem={"mesh": "hex"}), "fem.mesh"),
     (variant(fem={"penalty": -0.1}), "fem.penalty"),
     (variant(fem={"remesh": "yes"}), "fem.remesh"),

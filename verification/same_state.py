@@ -1,14 +1,15 @@
 """NEM and PFEM P2–P1 on one state of the 60 s spin, refined: which solve is nearer the limit.
 
-``python -m verification.same_state [--solver S] [--t T] [--levels K] [--set K=V ...]`` spins
-``scenes/paper_drop_60s.toml`` with solver S (default ``nem``) to T seconds (default 30), takes
-its cloud (nodes, orientation a, boundary flags, target spacings), and solves Stokes once on it
-with each discretisation of ``METHODS``; then again on the cloud refined K times (default 2) by
-edge midpoints. A midpoint takes the mean a of its ends (linear in a, so the orientation field
-is the same piecewise-linear field on every level) and the boundary flags both ends share,
-so every level is the same fluid domain (the printed volume) with the same a. The two methods
-then converge to one Stokes solution, and each level's distance to the finest tells each
-method's discretisation error on that state, free of the history a long run adds.
+``python -m verification.same_state [--solver S] [--t T] [--levels K] [--within W] [--radial]
+[--set K=V ...]`` spins ``scenes/paper_drop_60s.toml`` with solver S (default ``nem``) to T seconds
+(default 30), takes its cloud (nodes, orientation a, boundary flags, target spacings), and solves
+Stokes once on it with each discretisation of ``METHODS``; then again on the cloud refined K times
+(default 2) by edge midpoints: everywhere, or at r < W h_axis alone, and with ``--radial`` in r
+alone (the edges longer in r than in z in target spacings). A midpoint takes the mean a of its ends
+(linear in a, so the orientation field is the same piecewise-linear field on every level) and the
+boundary flags both ends share, so every level is the same fluid domain (the printed volume) with
+the same a. The two methods then converge to one Stokes solution, and each level's distance to the
+finest tells each method's discretisation error on that state, free of the history a long run adds.
 
 One JSON line a level and method: nodes, domain volume, the axis top's v_z (the centre's
 thinning rate) and the wall shear ∂u_r/∂z at the plate at ``PLATE_FRACTIONS`` of the wetted
@@ -47,26 +48,37 @@ def spun_state(scene, solver: str) -> NodeState:
     return stepper.node_state()
 
 
-def refined(state: NodeState, triangles: NDArray) -> NodeState:
-    """``state`` with a node at every edge midpoint of ``triangles``: a, target spacing and
-    layer count the mean of the ends' (targets halved), a boundary flag where both ends have it
-    on a boundary edge, interior where the edge is shared by two triangles."""
+def refined(
+    state: NodeState, triangles: NDArray, *, within: float = np.inf, radial: bool = False
+) -> NodeState:
+    """``state`` with a node at the midpoint of every edge of ``triangles`` whose ends both lie
+    at r < ``within`` (with ``radial``, only the edges longer in r than in z, measured in the
+    ends' target spacing): a, target spacing and layer count the mean of the ends' (the target
+    halved at r < ``within``, in r alone with ``radial``), a boundary flag where both ends have
+    it on a boundary edge, interior where the edge is shared by two triangles."""
     edges, _, inverse = unique_edges(triangles)
-    i, j = edges.T
-    boundary = np.bincount(inverse, minlength=len(edges)) == 1
+    x, target = state.nodes, state.target
+    chosen = (x[edges, 0] < within).all(axis=1)
+    if radial:
+        extent = np.abs(x[edges[:, 1]] - x[edges[:, 0]]) / target[edges].mean(axis=1)
+        chosen &= extent[:, 0] > extent[:, 1]
+    i, j = edges[chosen].T
+    boundary = (np.bincount(inverse, minlength=len(edges)) == 1)[chosen]
 
-    def mean(x: NDArray) -> NDArray:
-        return np.concatenate([x, 0.5 * (x[i] + x[j])])
+    def mean(v: NDArray) -> NDArray:
+        return np.concatenate([v, 0.5 * (v[i] + v[j])])
 
     def shared(flag: NDArray) -> NDArray:
         return np.concatenate([flag, flag[i] & flag[j] & boundary])
 
+    nodes = mean(x)
+    halved = np.where((nodes[:, 0] < within)[:, None], [0.5, 1.0 if radial else 0.5], 1.0)
     return NodeState(
-        nodes=mean(state.nodes),
+        nodes=nodes,
         inside=None if state.inside is None else np.concatenate([state.inside, ~boundary]),
         a=mean(state.a),
         layers=None if state.layers is None else mean(state.layers),
-        target=0.5 * mean(state.target),
+        target=halved * mean(target),
         on_plate=shared(state.on_plate),
         on_axis=shared(state.on_axis),
         on_lateral=shared(state.on_lateral),
@@ -100,8 +112,11 @@ def measures(stepper) -> dict:
     }
 
 
-def levels(scene, solver: str, n_levels: int) -> list[dict]:
-    """``measures`` of every method of ``METHODS`` on the spun state and its refinements."""
+def levels(
+    scene, solver: str, n_levels: int, *, within: float = np.inf, radial: bool = False
+) -> list[dict]:
+    """``measures`` of every method of ``METHODS`` on the spun state and its refinements
+    (``refined``; ``within`` in multiples of the state's h_axis)."""
     state = spun_state(scene, solver)
     out = []
     for level in range(n_levels + 1):
@@ -110,7 +125,9 @@ def levels(scene, solver: str, n_levels: int) -> list[dict]:
             out.append({"level": level, "method": method, **measures(stepper)})
             print(json.dumps(out[-1]), flush=True)
         if level < n_levels:
-            state = refined(state, stepper.domain.triangles)  # the α-shape every method solved on
+            region = within * out[0]["h_axis"]
+            # the α-shape every method solved on
+            state = refined(state, stepper.domain.triangles, within=region, radial=radial)
     return out
 
 
@@ -119,12 +136,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--solver", default="nem", help="the solver that spins the state")
     parser.add_argument("--t", type=float, default=30.0, help="the state's time [s]")
     parser.add_argument("--levels", type=int, default=2, help="midpoint refinements")
+    parser.add_argument(
+        "--within", type=float, default=np.inf, help="refine at r < K h_axis only (default: all)"
+    )
+    parser.add_argument("--radial", action="store_true", help="refine in r alone")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     args = parser.parse_args(argv)
     if args.levels < 0 or not args.t > 0.0:
         parser.error(f"--levels >= 0 and --t > 0 required, got {args.levels} and {args.t}")
     overrides = {**parse_assignments(args.set), "time.end": args.t, "output.vtk": False}
-    levels(load_scene(SCENE).with_overrides(overrides), args.solver, args.levels)
+    scene = load_scene(SCENE).with_overrides(overrides)
+    levels(scene, args.solver, args.levels, within=args.within, radial=args.radial)
     return 0
 
 

@@ -65,6 +65,9 @@ Sections and fields (``*`` = required; defaults otherwise)
     neighbours taken in (NEM and PFEM alike): the cloud's median target spacing (default), so
     that a film's cloud stretched in r is the isotropic cloud it is in those units
     (``verification.stretched_film --metric``), or Euclidean, the seed's plain Delaunay;
+    ``radial_grading`` g in [0, 10] (default 0: none; needs ``spacing = "local"``): the radial
+    target spacing is at most g max(r, h), h the film's thickness above the node, so the cloud
+    near the axis is graded towards it (``nem.solver.cloud.SpacingRule``);
     ``carried_region`` bool (default
     true; needs ``spacing = "local"``): a triangle with a vertex on the last domain's free
     surface is kept iff its centroid lies inside that domain's boundary carried by the moved

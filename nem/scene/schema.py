@@ -177,6 +177,7 @@ class NemOptions(Section):
     remove_length: float = rule_field(Number(ge=0, le=0.8), default=0.5)
     spacing: str = rule_field(Choice(SPACINGS), default="local")
     metric: str = rule_field(Choice(METRICS), default="spacing")
+    radial_grading: float = rule_field(Number(ge=0, le=10), default=0.0)
     alpha: float = rule_field(Number(gt=0, le=100), default=1.5)
     # the triangles at the surface kept iff inside the last domain's boundary, carried
     carried_region: bool = rule_field(Flag(), default=True)
@@ -185,6 +186,8 @@ class NemOptions(Section):
         if self.carried_region and self.spacing != "local":
             # it replaces α at the surface, where only the inside rule knows the surface
             self._refuse("carried_region", 'needs nem.spacing = "local"')
+        if self.radial_grading > 0.0 and self.spacing != "local":
+            self._refuse("radial_grading", 'needs nem.spacing = "local" (or 0: no grading)')
         if self.remove_length > 0.0 and not self.remove_length < 0.5 * self.split_length:
             # the halves of a split edge would be removed again at once
             self._refuse(

@@ -118,11 +118,16 @@ def film_thickness(domain: AlphaShape, r: NDArray, window: NDArray) -> NDArray:
 
 @dataclass(frozen=True)
 class SpacingRule:
-    """The target spacing field of one run (module doc): Δ₀, N₀, and local or initial."""
+    """The target spacing field of one run (module doc): Δ₀, N₀, local or initial, and the
+    radial grading g: with g > 0, s_r,i <= g max(r_i, h_i), so that the columns near the axis
+    stay within a fraction of the film's thickness of each other and grow apart with r (the
+    node budget holds for the rest; the grading adds about (1 + ln(r_g / h)) L / g nodes, r_g
+    where g r reaches the budget's s_r)."""
 
     initial: float  # Δ₀ [m]
     nodes: int  # N₀
     local: bool
+    grading: float = 0.0
 
     def layers(self, domain: AlphaShape) -> NDArray:
         """Initial layer count h(r_i) / Δ₀ of each node (at least one layer)."""
@@ -157,7 +162,11 @@ class SpacingRule:
         if not resolved.any():
             raise ValueError("no node has any film above it: the target spacing is undefined")
         s_z = np.where(resolved, s_z, s_z[resolved].min())
-        return np.column_stack([np.full(n, self.radial(domain, s_z)), s_z])
+        s_r = np.full(n, self.radial(domain, s_z))
+        if self.grading > 0.0:
+            thick = np.maximum(h, domain.nodes[:, 1])
+            s_r = np.minimum(s_r, self.grading * np.maximum(domain.nodes[:, 0], thick))
+        return np.column_stack([s_r, s_z])
 
 
 @dataclass(frozen=True)

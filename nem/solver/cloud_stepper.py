@@ -121,7 +121,9 @@ class CloudStepper:
         # the initial spacing Δ₀: α, insertion and removal are measured against the local
         # target spacing derived from it (nem.solver.cloud), S = (Δ₀, Δ₀) at the start
         self.spacing = nodal_spacing(self.nodes)
-        self.spacing_rule = cloud.SpacingRule(self.spacing, n, o.spacing == "local")
+        self.spacing_rule = cloud.SpacingRule(
+            self.spacing, n, o.spacing == "local", o.radial_grading
+        )
         self.target = np.full((n, 2), self.spacing)
         self.layers: NDArray | None = None  # set by the first solve from the film's thickness
         # nodes off the free surface of the last domain: with the local spacing, triangles at
