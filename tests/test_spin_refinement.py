@@ -18,7 +18,7 @@ def test_does_the_refinement_command_print_one_slope_per_node_count(capsys):
     lines = [json.loads(x) for x in capsys.readouterr().out.splitlines()]
     assert all(abs(r["nodes"] - n) < 0.2 * n for r, n in zip(lines, (120, 200), strict=True))
     for r in lines:
-        assert r["status"] == "ok" and r["t_end"] == 3.0
+        assert r["status"] == "ok" and r["t_end"] == 3.0 and r["nodes_max"] >= r["nodes"]
         assert np.isfinite(r["slope_over_4K"]) and abs(r["slope_over_4K"] - 1.0) < 0.05
         assert abs(r["drift"]) < 1e-6
 

@@ -2,9 +2,10 @@
 
 ``python -m verification.spin_refinement SOLVER NODES [NODES ...] [--limits F] [--set K=V ...]``
 runs ``scenes/paper_drop_60s.toml`` with ``geometry.nodes`` = each NODES and prints one JSON line
-per run: status, steps, volume drift, the late slope of h_axis⁻² over EBP's 4K and its spread
-(``verification.study_spin_long.late_slope``), h_axis and the front radius at 10, 30 and 60 s
-(``verification.spin_problem.sample``), the wall time; the progress line goes to stderr.
+per run: status, steps, node count at the start and the most, volume drift, the late slope of
+h_axis⁻² over EBP's 4K and its spread (``verification.study_spin_long.late_slope``), h_axis and the
+front radius at 10, 30 and 60 s (``verification.spin_problem.sample``), the wall time; the progress
+line goes to stderr.
 ``--limits F`` scales the per-step limits
 as ``study_spin_steps`` does (F = 0.5: every step at most half as long), which refines the time
 step alone. Refinement in nodes and in steps tells a method's resolution error from a difference
@@ -43,6 +44,7 @@ def refined_slope(
     return {
         "solver": solver,
         "nodes": int(run.column("n_nodes")[0]),
+        "nodes_max": int(run.column("n_nodes").max()),
         "limits": limits,
         "status": run.status,
         "reason": run.reason,
