@@ -125,7 +125,7 @@ def levels(
             out.append({"level": level, "method": method, **measures(stepper)})
             print(json.dumps(out[-1]), flush=True)
         if level < n_levels:
-            region = within * out[0]["h_axis"]
+            region = within * out[0]["h_axis"]  # of the spun state, at every level
             # the α-shape every method solved on
             state = refined(state, stepper.domain.triangles, within=region, radial=radial)
     return out
@@ -142,8 +142,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--radial", action="store_true", help="refine in r alone")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     args = parser.parse_args(argv)
-    if args.levels < 0 or not args.t > 0.0:
-        parser.error(f"--levels >= 0 and --t > 0 required, got {args.levels} and {args.t}")
+    if args.levels < 0 or not args.t > 0.0 or not args.within > 0.0:
+        parser.error(
+            f"--levels >= 0, --t > 0 and --within > 0 required, got {args.levels}, {args.t} "
+            f"and {args.within}"
+        )
     overrides = {**parse_assignments(args.set), "time.end": args.t, "output.vtk": False}
     scene = load_scene(SCENE).with_overrides(overrides)
     levels(scene, args.solver, args.levels, within=args.within, radial=args.radial)

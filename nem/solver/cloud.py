@@ -154,7 +154,8 @@ class SpacingRule:
             return np.full((n, 2), self.initial)
         h = film_thickness(domain, domain.nodes[:, 0], np.full(n, s_r))
         # a node above the film's own top cannot be: h is at least its height
-        s_z = np.maximum(h, domain.nodes[:, 1]) / layers
+        h = np.maximum(h, domain.nodes[:, 1])
+        s_z = h / layers
         # h = 0 where the window holds only surface nodes on the plate (the contact line of a
         # rim rolled onto it): such a node takes the thinnest spacing the rest of the film has
         # (s_z = 0 would make its metric, and the α-shape's, degenerate)
@@ -164,8 +165,7 @@ class SpacingRule:
         s_z = np.where(resolved, s_z, s_z[resolved].min())
         s_r = np.full(n, self.radial(domain, s_z))
         if self.grading > 0.0:
-            thick = np.maximum(h, domain.nodes[:, 1])
-            s_r = np.minimum(s_r, self.grading * np.maximum(domain.nodes[:, 0], thick))
+            s_r = np.minimum(s_r, self.grading * np.maximum(domain.nodes[:, 0], h))
         return np.column_stack([s_r, s_z])
 
 
