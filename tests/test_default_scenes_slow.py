@@ -98,3 +98,16 @@ def test_does_a_default_drop_scene_meet_the_long_run_goals(outcomes, case):
     assert abs(out["drift"]) < DRIFT_LIMIT, out
     assert abs(out["slope"]) < SLOPE_LIMIT, out
     assert abs(out["front"]) < FRONT_LIMIT, out
+
+
+def test_does_a_rolled_nose_touch_down_in_the_spacing_metric():
+    # the grid's first drop with nem.metric = "spacing": its rim's nose overhangs the dry plate
+    # near 29 s, and without the touch-down it ran out as a tongue (decision 0017)
+    rpm, viscosity, height, width = GRID[0]
+    scene = scene_for(rpm, viscosity, height, width).with_overrides({"nem.metric": "spacing"})
+    result = driver.run(scene, make_stepper(scene, "nem"), None, progress=False)
+    t = [r["t"] for r in result.records]
+    assert result.status == "ok" and t[-1] == pytest.approx(END), result.reason
+    assert sum(r["n_overhang"] for r in result.records) > 0
+    volume = [r["volume"] for r in result.records]
+    assert abs(volume[-1] / volume[0] - 1.0) < DRIFT_LIMIT

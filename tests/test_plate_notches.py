@@ -58,7 +58,7 @@ def state_of(nodes, on_plate):
 def test_a_notch_lands_and_changes_the_volume_by_its_wedge(local):
     nodes, domain, on_plate = film(0.3)
     edits = CloudEdits(NemOptions(), local=local, spacing=1.0)
-    state, retired, record = edits.advance_contact_line(state_of(nodes, on_plate), domain)
+    state, retired, record, _ = edits.advance_contact_line(state_of(nodes, on_plate), domain)
     assert retired.size == 0 and state.on_plate[2] and state.nodes[2, 1] == 0.0
     # the wedge (1, 2, 3) of height 0.3 and base 2 about r = 2, revolved: 2π r̄ A
     wedge = 2.0 * np.pi * 2.0 * 0.5 * 2.0 * 0.3
@@ -73,5 +73,5 @@ def test_a_notch_beside_a_plate_node_merges_into_it():
     """Lifted 1e-14 above a point 1e-13 from plate node 1: it would land on top of it."""
     nodes, domain, on_plate = film(1e-14, r_notch=1.0 + 1e-13)
     edits = CloudEdits(NemOptions(), local=True, spacing=1.0)
-    state, retired, _ = edits.advance_contact_line(state_of(nodes, on_plate), domain)
+    state, retired, _, _ = edits.advance_contact_line(state_of(nodes, on_plate), domain)
     assert retired.tolist() == [2] and not state.on_plate[2]

@@ -22,7 +22,13 @@ from nem.geometry.polygon import crosses_itself, small_pockets
 from nem.interp import sibson
 from nem.scene.schema import NemOptions
 from nem.solver import cloud
-from nem.solver.contact import contact_line_landings, crowds_contact, plate_notches
+from nem.solver.contact import (
+    contact_line_landings,
+    crowds_contact,
+    overhang_landings,
+    plate_notches,
+    shortcut_boundary,
+)
 from nem.solver.inertia import VelocityHistory
 from nem.solver.timestep import RETRY_FACTOR
 from nem.solver.volume import polygon_volume
@@ -46,8 +52,9 @@ def cloud_record() -> dict:
     """What one step did to the cloud, and the volume change [m³] it split into: the move
     (the volume inside the last domain's boundary, carried: its triangles' signed volumes, so
     a triangle the move inverted counts negative), its correction (``time.volume_correction``), the
-    contact-line landings (zero but for round-off: they keep the volume by construction) and
-    notch closures (``contact.plate_notches``), the removal, and the rest (the new α-shape keeps
+    contact-line landings (zero but for round-off: they keep the volume by construction), notch
+    closures (``contact.plate_notches``) and overhangs touched down (the air they close,
+    ``contact.overhang_landings``), the removal, and the rest (the new α-shape keeps
     other triangles: re-triangulation, insertion, the changed spacing); nothing yet.
     """
     return {
@@ -55,6 +62,7 @@ def cloud_record() -> dict:
         "n_removed": 0,
         "n_contact": 0,
         "n_notch": 0,
+        "n_overhang": 0,
         "volume_moved": 0.0,
         "volume_corrected": 0.0,
         "volume_contact": 0.0,
@@ -183,7 +191,13 @@ class CloudEdits:
         return domain
 
     def carried_region(
-        self, start_domain: AlphaShape, nodes: NDArray, target: NDArray, dt: float, moved: NDArray
+        self,
+        start_domain: AlphaShape,
+        nodes: NDArray,
+        target: NDArray,
+        dt: float,
+        moved: NDArray,
+        boundary: NDArray | None = None,
     ) -> NDArray | None:
         """With ``nem.carried_region``: the last domain's boundary at the positions ``nodes`` is
         the fluid region the next α-shapes of this step keep (``alpha_shape(region=...)``);
@@ -195,19 +209,25 @@ class CloudEdits:
         contact-line landing, the volume correction) are not judged: a step that only they
         make cross would be refused at every Δt.
         Pockets of air smaller than POCKET_CELLS target cells (``target``) are left out of the
-        region: they close (``polygon.small_pockets``).
+        region: they close (``polygon.small_pockets``). ``boundary`` is that boundary with the
+        overhangs that touched down closed (``advance_contact_line``): the region is it.
         """
         if not self.carried:
             return None
-        edges = start_domain.boundary_edges
         cell = np.prod(target, axis=1)
-        edges = edges[~small_pockets(start_domain.nodes, edges, cell, POCKET_CELLS)]
+
+        def without_pockets(edges: NDArray) -> NDArray:
+            return edges[~small_pockets(start_domain.nodes, edges, cell, POCKET_CELLS)]
+
+        edges = without_pockets(start_domain.boundary_edges)
         if crosses_itself(moved[edges]):
             raise StepRejected(
                 f"the carried boundary crosses itself in a step of {dt:g} s: "
                 "the step is too long for the rim",
                 RETRY_FACTOR * dt,
             )
+        if boundary is not None:
+            edges = without_pockets(boundary)
         return nodes[edges]
 
     def split_long_edges(
@@ -285,9 +305,10 @@ class CloudEdits:
 
     def advance_contact_line(
         self, state: NodeState, start_domain: AlphaShape
-    ) -> tuple[NodeState, NDArray, dict]:
-        """Land the rolling nodes at the contact lines (``contact.contact_line_landings``) and
-        close the notches of the boundary into the plate (``contact.plate_notches``).
+    ) -> tuple[NodeState, NDArray, dict, NDArray | None]:
+        """Land the rolling nodes at the contact lines (``contact.contact_line_landings``),
+        touch the overhangs down (``contact.overhang_landings``) and close the notches of the
+        boundary into the plate (``contact.plate_notches``).
 
         A landed node is a plate node and the new contact node. The old contact node, now
         between two plate nodes, is returned for removal when the landing point is closer to it
@@ -295,8 +316,10 @@ class CloudEdits:
         on the axis. A notch node lands where it is, or is returned for removal when that is
         closer than CROWD_SPACINGS initial spacings to a plate node. The volume of the boundary
         polygon the step started from, moved, changes by round-off for a contact landing and by
-        the notch for a notch; that change is recorded (``volume_contact``). Returns the state,
-        the nodes to remove and the record.
+        the notch for a notch, and by the air it closes for an overhang; that change is recorded
+        (``volume_contact``). Returns the state, the nodes to remove, the record and the
+        boundary with the touched overhangs closed (None if none touched), which the step's
+        carried region follows.
 
         Contact landings only where the cloud follows the film (``nem.spacing = "local"``): s_z
         then measures the layer nearest the plate. With one spacing everywhere, a spreading
@@ -307,27 +330,36 @@ class CloudEdits:
         """
         nodes, on_plate = state.nodes.copy(), state.on_plate.copy()
         spacing_z = state.target[:, 1]
-        landed = retired = np.zeros(0, dtype=np.intp)
+        landed = retired = touched = np.zeros(0, dtype=np.intp)
+        runs: list[NDArray] = []
         if self.local:
             landed, c, u = contact_line_landings(nodes, start_domain, on_plate, spacing_z)
             nodes[landed] = np.column_stack([u, np.zeros(len(landed))])
             on_plate[landed] = True
             retired = c[crowds_contact(u, nodes[c, 0], self.spacing) & ~state.on_axis[c]]
+            touched, runs = overhang_landings(
+                nodes, start_domain, on_plate, spacing_z, self.spacing
+            )
+            nodes[touched, 1] = 0.0
+            on_plate[touched] = True
         notch = plate_notches(nodes, start_domain, on_plate, spacing_z)
         plate_r = nodes[on_plate, 0]
         crowded = crowds_contact(nodes[notch, 0, None], plate_r, self.spacing).any(axis=1)
         nodes[notch[~crowded], 1] = 0.0
         on_plate[notch[~crowded]] = True
-        if not len(landed) and not len(notch):
-            return state, retired, {}
+        if not len(landed) and not len(notch) and not len(touched):
+            return state, retired, {}, None
         edges = start_domain.boundary_edges
+        boundary = shortcut_boundary(edges, runs)
         record = {
             "n_contact": len(landed),
             "n_notch": len(notch),
-            "volume_contact": polygon_volume(nodes, edges) - polygon_volume(state.nodes, edges),
+            "n_overhang": len(touched),
+            "volume_contact": polygon_volume(nodes, boundary) - polygon_volume(state.nodes, edges),
         }
         state = replace(state, nodes=nodes, on_plate=on_plate)
-        return state, np.union1d(retired, notch[crowded]).astype(np.intp), record
+        retired = np.union1d(retired, notch[crowded]).astype(np.intp)
+        return state, retired, record, boundary if runs else None
 
     def remove_crowded(
         self,

@@ -322,13 +322,22 @@ class CloudStepper:
         # (Green: the signed volumes of its triangles; |A| would count an inverted one twice)
         moved = polygon_volume(self.nodes, start_domain.boundary_edges)
         self.cloud_record = cloud_record()
-        if self.scene.time.volume_correction or not self.discretisation.linear_boundary:
+        correct = self.scene.time.volume_correction or not self.discretisation.linear_boundary
+        if correct:
             self._restore_volume(start, start_domain, moved)
         edits = self.edits
-        state, retired, record = edits.advance_contact_line(self.node_state(), start_domain)
+        state, retired, record, boundary = edits.advance_contact_line(
+            self.node_state(), start_domain
+        )
         self.adopt(state, record)
+        if correct and boundary is not None:  # the air an overhang closed: the surface gives it
+            self._restore_volume(
+                start, start_domain, polygon_volume(self.nodes, boundary), boundary
+            )
         reached = start + dt * velocity
-        self.region = edits.carried_region(start_domain, self.nodes, self.target, dt, reached)
+        self.region = edits.carried_region(
+            start_domain, self.nodes, self.target, dt, reached, boundary
+        )
         if edits.split_length > 0.0:
             self.adopt(*edits.split_long_edges(self.node_state(), start, start_domain, self.region))
         if edits.remove_length > 0.0 or len(waiting) or len(retired):
@@ -398,17 +407,22 @@ class CloudStepper:
     def _solve_stokes(self, dt: float | None = None, scheme: str | None = None) -> Solution:
         return self.discrete.solve(self._problem(dt, scheme))
 
-    def _restore_volume(self, start: NDArray, start_domain, moved: float) -> None:
+    def _restore_volume(
+        self, start: NDArray, start_domain, moved: float, edges: NDArray | None = None
+    ) -> None:
         """Move the free surface back to the volume the step started with
         (``volume.restore_moved_volume``), each free node off the plate in proportion to the square
-        of its displacement this step; the change is recorded (``volume_corrected``)."""
+        of its displacement this step; the change is added to ``volume_corrected``. ``edges``:
+        the boundary whose volume ``moved`` is (default the start domain's; after an overhang
+        touched down, the one with its air closed)."""
         free = (start_domain.node_flags & ON_FREE).astype(bool) & ~self.on_plate
-        edges = start_domain.boundary_edges
+        edges = start_domain.boundary_edges if edges is None else edges
         self.nodes = restore_moved_volume(
             start, self.nodes, edges, start_domain.volume, free, self.on_axis
         )
-        corrected = polygon_volume(self.nodes, edges)
-        self.cloud_record = {**self.cloud_record, "volume_corrected": corrected - moved}
+        change = polygon_volume(self.nodes, edges) - moved
+        corrected = self.cloud_record["volume_corrected"] + change
+        self.cloud_record = {**self.cloud_record, "volume_corrected": corrected}
 
     def _move(self, start: NDArray, dt: float, velocity: NDArray) -> NDArray:
         """x ← start + dt v; nodes reaching the plate are put on it and stick (``contact.land``),

@@ -138,21 +138,12 @@ def contact_line_landings(
     x, c : int arrays, the landing nodes and their contact nodes.
     u : float array, the radii they land at.
     """
-    edges = domain.boundary_edges
-    preceding, following = boundary_neighbours(edges, len(nodes))
     found = []
-    for a, b in edges:
-        if on_plate[a] == on_plate[b]:
+    for c, x, ahead, outer in _rolled_contacts(nodes, domain.boundary_edges, on_plate):
+        y = ahead[x]
+        if y < 0 or on_plate[y] or nodes[x, 1] >= CONTACT_LAND_SPACINGS * spacing_z[x]:
             continue
-        # boundary order (c, x, y) past the outer contact line, (y, x, c) past an inner one
-        c, x = (a, b) if on_plate[a] else (b, a)
-        y, p = (following[x], preceding[c]) if on_plate[a] else (preceding[x], following[c])
-        if min(y, p) < 0 or on_plate[y] or not on_plate[p]:
-            continue
-        past = (nodes[x, 0] - nodes[c, 0]) * (nodes[c, 0] - nodes[p, 0]) > 0.0
-        if not past or nodes[x, 1] >= CONTACT_LAND_SPACINGS * spacing_z[x]:
-            continue
-        first, last = (c, y) if on_plate[a] else (y, c)
+        first, last = (c, y) if outer else (y, c)
         u = _volume_keeping_radius(nodes[first], nodes[x], nodes[last])
         if u is not None and (u - nodes[c, 0]) * (nodes[x, 0] - nodes[c, 0]) > 0.0:
             found.append((x, c, u))
@@ -160,6 +151,76 @@ def contact_line_landings(
         return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp), np.zeros(0)
     x, c, u = zip(*found, strict=True)
     return np.asarray(x, dtype=np.intp), np.asarray(c, dtype=np.intp), np.asarray(u)
+
+
+def _rolled_contacts(nodes: NDArray, edges: NDArray, on_plate: NDArray):
+    """Each contact node c whose free-surface neighbour x is past it (away from the fluid along
+    the plate, so the fluid rolls over c): yields (c, x, ahead, outer), ``ahead`` the boundary
+    neighbour array that walks on from x away from c and ``outer`` whether the boundary runs
+    c → x (the outer contact line) rather than x → c (an inner one)."""
+    preceding, following = boundary_neighbours(edges, len(nodes))
+    for a, b in edges:
+        if on_plate[a] == on_plate[b]:
+            continue
+        outer = bool(on_plate[a])
+        c, x = (a, b) if outer else (b, a)
+        ahead, p = (following, preceding[c]) if outer else (preceding, following[c])
+        if p < 0 or not on_plate[p]:
+            continue
+        if (nodes[x, 0] - nodes[c, 0]) * (nodes[c, 0] - nodes[p, 0]) > 0.0:
+            yield c, x, ahead, outer
+
+
+def overhang_landings(
+    nodes: NDArray, domain, on_plate: NDArray, spacing_z: NDArray, spacing: float
+) -> tuple[NDArray, list[NDArray]]:
+    """Nodes of an overhang that touch the dry plate now, and the boundary runs they close.
+
+    When the fluid rolls over a contact node c, its nose can overhang the dry plate: the free
+    surface runs from c through x₁ (beside c, ``contact_line_landings``'s node) and on past c
+    as the nose's underside. An underside node x_j (j >= 2) past c that is lower than
+    CONTACT_LAND_SPACINGS z spacings *of the contact node* touches down: the cloud does not
+    resolve an air gap thinner than half its layer at the contact line, and the underside's own
+    spacing, which shrinks as the nose thins, would let it hover over the plate while the nose
+    runs out as a tongue held only at its root (decision 0017). x_j lands where it is (r_j, 0)
+    unless that is within CROWD_SPACINGS initial ``spacing`` s of c, and the air under x₁ … x_{j−1}
+    is closed: the run c, x₁, …, x_j of the boundary is replaced by the plate edge from c to x_j
+    (``shortcut_boundary``). Only the first such node of each overhang lands.
+
+    Parameters are ``contact_line_landings``'s, with ``spacing`` the initial spacing Δ₀.
+
+    Returns
+    -------
+    x : int array, the touching nodes.
+    runs : for each, the boundary run it closes in boundary order (c … x_j past an outer
+        contact line, x_j … c past an inner one).
+    """
+    touched, runs = [], []
+    for c, x, ahead, outer in _rolled_contacts(nodes, domain.boundary_edges, on_plate):
+        low = CONTACT_LAND_SPACINGS * spacing_z[c]
+        run, node = [c, x], ahead[x]
+        outward = nodes[x, 0] - nodes[c, 0]
+        while node >= 0 and not on_plate[node] and (nodes[node, 0] - nodes[c, 0]) * outward > 0.0:
+            run.append(node)
+            if nodes[node, 1] < low:
+                if not crowds_contact(nodes[node, 0], nodes[c, 0], spacing):
+                    touched.append(node)
+                    runs.append(np.asarray(run if outer else run[::-1], dtype=np.intp))
+                break
+            node = ahead[node]
+    return np.asarray(touched, dtype=np.intp), runs
+
+
+def shortcut_boundary(edges: NDArray, runs: list[NDArray]) -> NDArray:
+    """``edges`` (b, 2) with each boundary run (in boundary order, both ends on the plate)
+    replaced by the single edge from its first node to its last: the plate under the run, with
+    the fluid on its left as on every boundary edge."""
+    if not runs:
+        return edges
+    dropped = {(int(a), int(b)) for run in runs for a, b in zip(run[:-1], run[1:], strict=True)}
+    kept = [e for e in edges if (int(e[0]), int(e[1])) not in dropped]
+    added = [(run[0], run[-1]) for run in runs]
+    return np.asarray(kept + added, dtype=edges.dtype).reshape(-1, 2)
 
 
 def plate_notches(nodes: NDArray, domain, on_plate: NDArray, spacing_z: NDArray) -> NDArray:
