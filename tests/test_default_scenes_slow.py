@@ -78,6 +78,7 @@ def spin(case: tuple[float, float, float, float]) -> dict:
         "drift": float(volume[-1] / volume[0] - 1.0),
         "slope": slope / (4.0 * K) - 1.0,
         "front": records[-1]["r_contact"] / law - 1.0,
+        "overhangs": sum(r["n_overhang"] for r in records),
     }
 
 
@@ -100,14 +101,7 @@ def test_does_a_default_drop_scene_meet_the_long_run_goals(outcomes, case):
     assert abs(out["front"]) < FRONT_LIMIT, out
 
 
-def test_does_a_rolled_nose_touch_down_in_the_spacing_metric():
-    # the grid's first drop with nem.metric = "spacing": its rim's nose overhangs the dry plate
-    # near 29 s, and without the touch-down it ran out as a tongue (decision 0017)
-    rpm, viscosity, height, width = GRID[0]
-    scene = scene_for(rpm, viscosity, height, width).with_overrides({"nem.metric": "spacing"})
-    result = driver.run(scene, make_stepper(scene, "nem"), None, progress=False)
-    t = [r["t"] for r in result.records]
-    assert result.status == "ok" and t[-1] == pytest.approx(END), result.reason
-    assert sum(r["n_overhang"] for r in result.records) > 0
-    volume = [r["volume"] for r in result.records]
-    assert abs(volume[-1] / volume[0] - 1.0) < DRIFT_LIMIT
+def test_does_the_first_drops_rolled_nose_touch_down(outcomes):
+    # its rim's nose overhangs the dry plate near 29 s; without the touch-down (decision 0018)
+    # it ran out as a tongue and the run stopped (decision 0017)
+    assert outcomes[GRID[0]]["overhangs"] > 0, outcomes[GRID[0]]

@@ -239,7 +239,7 @@ def test_are_the_defaults_the_cloud_that_follows_the_film():
         True,
     )
     assert (scene.time.position_update, scene.time.volume_correction) == ("ab2", True)
-    assert scene.nem.metric == "euclidean"
+    assert scene.nem.metric == "spacing"
 
 
 def test_does_the_seed_scheme_give_the_seeds_settings_under_the_keys_a_scene_leaves_out():

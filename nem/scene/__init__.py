@@ -62,10 +62,10 @@ Sections and fields (``*`` = required; defaults otherwise)
     against, each node's local target spacing (s_r, s_z) that follows a thinning film (default)
     or the initial spacing; ``metric`` ``"euclidean"`` | ``"spacing"``
     (``nem.choices.METRICS``): the lengths the cloud is triangulated and its natural
-    neighbours taken in (NEM and PFEM alike): Euclidean, the seed's plain Delaunay (default;
-    docs/decisions/0017-metric-default-reverted.md), or the cloud's median target spacing, so
-    that a film's cloud stretched in r is the isotropic cloud it is in those units
-    (``verification.stretched_film --metric``);
+    neighbours taken in (NEM and PFEM alike): the cloud's median target spacing (default;
+    docs/decisions/0019-metric-default-restored.md), so that a film's cloud stretched in r is
+    the isotropic cloud it is in those units (``verification.stretched_film --metric``), or
+    Euclidean, the seed's plain Delaunay;
     ``radial_grading`` g in [0, 10] (default 0: none; needs ``spacing = "local"``): the radial
     target spacing is at most g max(r, h), h the film's thickness above the node, so the cloud
     near the axis is graded towards it (``nem.solver.cloud.SpacingRule``);

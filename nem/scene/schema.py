@@ -176,7 +176,7 @@ class NemOptions(Section):
     split_length: float = rule_field(Number(ge=0, le=100), default=1.6)
     remove_length: float = rule_field(Number(ge=0, le=0.8), default=0.5)
     spacing: str = rule_field(Choice(SPACINGS), default="local")
-    metric: str = rule_field(Choice(METRICS), default="euclidean")
+    metric: str = rule_field(Choice(METRICS), default="spacing")
     radial_grading: float = rule_field(Number(ge=0, le=10), default=0.0)
     alpha: float = rule_field(Number(gt=0, le=100), default=1.5)
     # the triangles at the surface kept iff inside the last domain's boundary, carried
