@@ -15,7 +15,9 @@ rebuilt on it.
 
 Orientation lives at the vertices and is carried with the relative velocity c = v − v_mesh by a
 semi-Lagrangian step: the material point at a new vertex position x′ came from x − Δt c on the old
-mesh, where a (and L) are interpolated linearly; then ``nem.physics.orientation.step`` updates it.
+mesh, where a is interpolated without linear interpolation's O(h²) smoothing
+(``fem_baseline.recovery.orientation_at``) and L linearly; then ``nem.physics.orientation.step``
+updates it.
 
 References
 ----------

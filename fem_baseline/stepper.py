@@ -9,10 +9,10 @@ adaptive one retry smaller until ``time.dt_min``; the mesh quality is recorded e
 ``fem.remesh`` the domain is remeshed (``fem_baseline.remesh``, its boundary resampled to a size
 that follows the film, ``fem_baseline.resample``) when the step's mesh falls below
 ``fem.remesh_min_angle``, and before a move that would invert a triangle is given up (a move
-that inverts one on the new mesh too is taken in two halves, up to MAX_HALVINGS times); a (and
-with inertia the velocity) is carried over (``fem_baseline.transfer``); each move restores the
-volume it started with (``fem_baseline.surface``; not in a window of a film, which exchanges
-fluid with the rest of it).
+that inverts one on the new mesh too is taken in two halves, up to MAX_HALVINGS times); a
+(``fem_baseline.recovery``) and with inertia the velocity are carried over
+(``fem_baseline.transfer``); each move restores the volume it started with
+(``fem_baseline.surface``; not in a window of a film, which exchanges fluid with the rest of it).
 ``propose_dt`` applies the NEM stepper's criteria (``nem.solver.timestep``) on the vertices.
 
 With ``[inertia] enabled`` the solve carries ρ (∂v/∂t|_χ + ((v − w)·∇)v) (``fem_baseline.inertia``):
@@ -36,6 +36,7 @@ from fem_baseline.inertia import inertia_system, initial_state, kinetic_energy
 from fem_baseline.mesh import mesh_profile, mesh_sphere
 from fem_baseline.pairs import get_pair
 from fem_baseline.quality import mesh_quality, signed_areas
+from fem_baseline.recovery import orientation_at
 from fem_baseline.remesh import boundary_loops, remesh
 from fem_baseline.resample import SizeRule, mesh_polygon, resampled
 from fem_baseline.stokes import StokesSolution, solve_stokes
@@ -336,7 +337,7 @@ class FemStepper:
         poly, plate, resample_change = resampled(old, poly, self.size_rule, self.on_plate)
         out = remesh(old, poly)
         new = out.mesh
-        a = carried(old, out, self.a)
+        a = carried(old, out, self.a, orientation_at)
         on_plate = np.zeros(new.nvertices, dtype=bool)
         on_plate[: out.s.size] = plate
         self.mesh, self.a, self.on_plate = new, a, on_plate
@@ -429,11 +430,12 @@ class FemStepper:
 
     def _transport(self, new: MeshTri, w: NDArray, v: NDArray, L: NDArray, dt: float) -> NDArray:
         """Orientation at the new vertices: semi-Lagrangian transport with the vertex velocity
-        ``v`` of the move, then ``orientation.step`` with the velocity gradient ``L`` (n, 3, 3)
-        at the current mesh's vertices, carried with the mesh's numbering."""
+        ``v`` of the move (a at the departure points by ``recovery.orientation_at``), then
+        ``orientation.step`` with the velocity gradient ``L`` (n, 3, 3) at the current mesh's
+        vertices, carried with the mesh's numbering."""
         old = self.mesh
         departure = old.p.T - dt * (v - w)  # x_new − Δt v = x_old − Δt (v − v_mesh)
-        a_dep = ale.interpolate_p1(old, self.a, departure)
+        a_dep = orientation_at(old, self.a, departure)
         L_dep = ale.interpolate_p1(old, L, departure)
         s = self.scene.suspension
         return orientation.step(

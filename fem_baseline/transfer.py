@@ -1,11 +1,12 @@
 """Fields from one triangulation onto another: point location, P1 and finite-element evaluation.
 
 Used by the ALE steps (the semi-Lagrangian departure points, ``fem_baseline.ale``) and by the
-remesh (``fem_baseline.remesh``): vertex fields (the orientation tensor a, the vertex velocity
-histories) are interpolated linearly on the old triangles, which is exact for fields linear in
-(r, z); a finite-element field (the P2 velocity with inertia) is the old field evaluated at the
-new basis's nodes, i.e. its nodal interpolant on the new mesh. The transfer's change of ∫ a dV
-is measured with ``integral_p1`` (exact for P1 fields in the 2π r dA measure).
+remesh (``fem_baseline.remesh``): vertex fields (the vertex velocity histories) are interpolated
+linearly on the old triangles, which is exact for fields linear in (r, z), or by an interpolation
+the caller gives (the orientation tensor: ``fem_baseline.recovery``); a finite-element field
+(the P2 velocity with inertia) is the old field evaluated at the new basis's nodes, i.e. its
+nodal interpolant on the new mesh. The transfer's change of ∫ a dV is measured with
+``integral_p1`` (exact for P1 fields in the 2π r dA measure).
 """
 
 from __future__ import annotations
@@ -140,12 +141,15 @@ def integral_p1(mesh: MeshTri, values: NDArray[np.float64]) -> NDArray[np.float6
     return 2 * np.pi * (area[:, None] * per).sum(axis=0).reshape(values.shape[1:]) / 12
 
 
-def carried(old: MeshTri, remeshed, values: NDArray[np.float64]) -> NDArray[np.float64]:
+def carried(
+    old: MeshTri, remeshed, values: NDArray[np.float64], interpolate=interpolate_p1
+) -> NDArray[np.float64]:
     """Vertex ``values`` (n, ...) of ``old`` at the vertices of ``remeshed.mesh``
     (``fem_baseline.remesh.Remeshed``): along the old boundary edges on its boundary vertices
-    (the old values at the old vertices, exactly), P1 interpolation inside."""
+    (the old values at the old vertices, exactly), ``interpolate(old, values, points)`` inside
+    (P1 by default; the orientation takes ``fem_baseline.recovery.orientation_at``)."""
     nb = remeshed.s.size
-    inner = interpolate_p1(old, values, remeshed.mesh.p[:, nb:].T)
+    inner = interpolate(old, values, remeshed.mesh.p[:, nb:].T)
     return np.concatenate([remeshed.boundary_values(values), inner])
 
 

@@ -159,3 +159,32 @@ def test_a_polygon_that_crosses_itself_is_refused_naming_its_edges():
     poly = Polygon(xy, [ids], np.vstack([ids, ids]), np.zeros(4), tags, np.full(4, 0.3))
     with pytest.raises(BlowUp, match=r"crosses itself: free edge \(1, 0\), \(0, 1\)"):
         remesh(None, poly)
+
+
+def _fibre_slowdown(solver: str, **fem) -> float:
+    """h_axis with N_p = 7 over h_axis with N_p = 0, minus 1, of the 60 s drop at 400 nodes
+    spun for 12 s."""
+    from nem.driver import run
+    from nem.registry import make_stepper
+
+    h = []
+    for Np in (7.0, 0.0):
+        scene = _drop_60s(**fem).with_overrides(
+            {"time.end": 12.0, "geometry.nodes": 400, "suspension.Np": Np}
+        )
+        result = run(scene, make_stepper(scene, solver), None, progress=False)
+        assert result.status == "ok", result.reason
+        h.append(result.records[-1]["h_axis"])
+    return h[0] / h[1] - 1.0
+
+
+@pytest.mark.slow
+def test_do_the_fibres_slow_the_remeshed_film_as_they_slow_the_lagrangian_one():
+    """The fibres' slowdown of the thinning under ``fem.remesh`` against PFEM's on the same
+    scene: a carries its whole strain history, which a remesh every few steps must not smooth
+    away (``fem_baseline.recovery``). The linear transfer loses more than half of it by 12 s;
+    NEM and PFEM, which carry a at their particles, agree far closer than the 15 % allowed."""
+    remeshed = _fibre_slowdown("fem-p2p1", **{"fem.remesh": True})
+    lagrangian = _fibre_slowdown("pfem-p2p1")
+    assert lagrangian > 0.0 and remeshed > 0.0  # fibres only add dissipation
+    assert abs(remeshed - lagrangian) < 0.15 * lagrangian, (remeshed, lagrangian)
