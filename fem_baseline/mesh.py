@@ -34,6 +34,7 @@ from nem.layout import initial_nodes
 __all__ = [
     "MESH_KINDS",
     "BOUNDARIES",
+    "grid_for_nodes",
     "mesh_unit_square",
     "mesh_rectangle",
     "mesh_profile",
@@ -42,6 +43,13 @@ __all__ = [
 ]
 
 BOUNDARIES: tuple[str, ...] = ("plate", "axis", "free", "lateral")
+
+
+def grid_for_nodes(nodes: int, R: float, mean_height: float, kind: str) -> tuple[int, int]:
+    """Quads (nr, nz) giving about ``nodes`` vertices with near-square cells on average."""
+    cells = nodes / 2 if kind == "criss-cross" else nodes  # criss-cross adds a centre per quad
+    nz = max(2, round(np.sqrt(cells * mean_height / R)))
+    return max(2, round(cells / nz)), nz
 
 
 def _triangles(nr: int, nz: int, kind: str) -> tuple[NDArray[np.float64], NDArray[np.int64]]:

@@ -19,6 +19,9 @@ surface stretches (long edges) and its axis compresses (short ones). Before each
   (``nem.solver.contact.crowds_contact``, the cloud's rule: on a straight stretch, as a split
   edge leaves, the volume-keeping radius is the contact vertex's own, and two coinciding
   vertices would give gmsh a zero-area triangle; ``tests/test_resample.py``);
+- where the free surface crosses itself (a nose that has rolled over onto the film ahead of
+  it), the loop is cut at the crossing and its smaller part dropped: the air under the nose
+  closes, as the cloud's overhang touch-down closes it (decision 0018);
 - the volume the removals changed is put back by ``nem.solver.volume.restore_volume`` (the
   free-surface vertices off the plate, uniform weights along the volume gradient), so the remesh
   changes no volume to round-off (``tests/test_resample.py``).
@@ -34,6 +37,7 @@ from numpy.typing import NDArray
 from skfem import MeshTri
 
 from fem_baseline.quality import signed_areas
+from nem.geometry.polygon import crossing_pairs
 from nem.solver.cloud import ON_FREE, film_thickness
 from nem.solver.contact import contact_line_landings, crowds_contact
 from nem.solver.volume import polygon_volume, restore_volume
@@ -50,6 +54,9 @@ FLOOR = 1.0 / 16.0
 SPLIT = 1.5
 #: a vertex whose two edges add up to less than MERGE target sizes is removed
 MERGE = 1.0
+#: the most crossings one resampling cuts out (``_untangled``); more are left to the remesh's
+#: refusal, which names them
+MAX_CUTS = 8
 #: vertices per unit area of a mesh of equilateral triangles of side S, times S²
 DENSITY = 2.0 / np.sqrt(3.0)
 
@@ -133,12 +140,13 @@ def _areas(mesh: MeshTri) -> NDArray:
 
 def resampled(
     mesh: MeshTri, poly: Polygon, rule: SizeRule, on_plate: NDArray[np.bool_]
-) -> tuple[Polygon, NDArray[np.bool_], float]:
+) -> tuple[Polygon, NDArray[np.bool_], float, int]:
     """``poly`` (every boundary vertex of ``mesh``, ``mesh_polygon``) resampled against ``rule``
     (module doc); ``on_plate`` flags ``mesh``'s plate vertices.
 
-    Returns the new polygon (its target sizes set), which of its vertices are on the plate, and
-    the relative change of volume its edits made before ``restore_volume`` put it back.
+    Returns the new polygon (its target sizes set), which of its vertices are on the plate, the
+    relative change of volume its edits made before ``restore_volume`` put it back, and how
+    many overhanging noses touched down (``_untangled``).
     """
     volume = poly.volume()
     size = rule.sizes(mesh, poly, poly.xy)
@@ -157,13 +165,14 @@ def resampled(
     ends = np.vstack([poly.ends[0, i], np.where(m == 0, poly.ends[0, i], poly.ends[0, j])])
     new = Polygon(xy, loops, ends, s, poly.tags[i], np.zeros(len(i)))
     new_plate = plate[i] & ((m == 0) | plate[j])
+    new, new_plate, overhangs = _untangled(new, new_plate)
     change = new.volume() / volume - 1.0
-    incoming = np.concatenate([np.roll(new.tags[loop], 1) for loop in loops])
+    incoming = np.concatenate([np.roll(new.tags[loop], 1) for loop in new.loops])
     free = (new.tags == "free") & (incoming == "free") & ~new_plate
     if free.any() and change != 0.0:
         xy = restore_volume(new.xy, new.edges(), volume, free.astype(float), np.zeros_like(free))
         new = replace(new, xy=xy)
-    return replace(new, size=rule.sizes(mesh, poly, new.xy)), new_plate, float(change)
+    return replace(new, size=rule.sizes(mesh, poly, new.xy)), new_plate, float(change), overhangs
 
 
 def _resampled_loop(poly: Polygon, loop: NDArray, size: NDArray, retired: NDArray) -> NDArray:
@@ -218,3 +227,50 @@ def _landed(poly: Polygon, plate: NDArray, size: NDArray) -> tuple[Polygon, NDAr
     for loop in poly.loops:
         tags[loop[plate[loop] & plate[np.roll(loop, -1)]]] = "plate"
     return replace(poly, xy=xy, tags=tags), retired
+
+
+def _untangled(poly: Polygon, plate: NDArray[np.bool_]) -> tuple[Polygon, NDArray[np.bool_], int]:
+    """``poly`` with every crossing of two free edges of one loop cut out (module doc): the loop
+    is split at the crossing point X and its part with fewer vertices dropped, so a nose that
+    has rolled onto the film closes the air under it; ``resampled`` then restores the volume.
+    X takes the transfer coordinates (``ends``, ``s``) of the nearer end of the edge it cuts.
+    Returns the polygon, its plate flags and the number of cuts."""
+    cuts = 0
+    while True:
+        e = poly.edges()
+        i, j = crossing_pairs(poly.xy[e], depth=0.0)
+        loop_of = np.concatenate([np.full(len(loop), k) for k, loop in enumerate(poly.loops)])
+        ok = (poly.tags[e[i, 0]] == "free") & (poly.tags[e[j, 0]] == "free")
+        ok &= loop_of[e[i, 0]] == loop_of[e[j, 0]]
+        if not ok.any() or cuts == MAX_CUTS:
+            return poly, plate, cuts
+        first, second = sorted((int(i[ok][0]), int(j[ok][0])))
+        k = loop_of[e[first, 0]]
+        loop = poly.loops[k]
+        p, q = (np.flatnonzero(loop == e[g, 0])[0] for g in (first, second))
+        a, b = poly.xy[loop[p]], poly.xy[loop[(p + 1) % len(loop)]]
+        c, d = poly.xy[loop[q]], poly.xy[loop[(q + 1) % len(loop)]]
+        t = _cross(c - a, d - c) / _cross(b - a, d - c)  # X = a + t (b − a)
+        inner = loop[p + 1 : q + 1]
+        if len(inner) <= len(loop) - len(inner):
+            kept, tag = np.concatenate([loop[: p + 1], [-1], loop[q + 1 :]]), poly.tags[loop[q]]
+        else:
+            kept, tag = np.concatenate([[-1], inner]), poly.tags[loop[p]]
+        near = loop[p] if t < 0.5 else loop[(p + 1) % len(loop)]
+        loops = [*poly.loops[:k], kept, *poly.loops[k + 1 :]]
+        order = np.concatenate(loops)
+        order = np.where(order < 0, len(poly.xy), order)  # X goes after the old vertices
+        xy = np.vstack([poly.xy, a + t * (b - a)])[order]
+        ends = np.column_stack([poly.ends, poly.ends[:, near]])[:, order]
+        s = np.append(poly.s, poly.s[near])[order]
+        tags = np.append(poly.tags, tag)[order]
+        size = np.append(poly.size, poly.size[near])[order]
+        plate = np.append(plate, False)[order]
+        offsets = np.cumsum([0] + [len(loop) for loop in loops])
+        loops = [np.arange(offsets[m], offsets[m + 1]) for m in range(len(loops))]
+        poly = Polygon(xy, loops, ends, s, tags, size)
+        cuts += 1
+
+
+def _cross(u: NDArray, v: NDArray) -> float:
+    return float(u[0] * v[1] - u[1] * v[0])

@@ -33,7 +33,7 @@ from skfem import Basis, MeshTri
 
 from fem_baseline import ale
 from fem_baseline.inertia import inertia_system, initial_state, kinetic_energy
-from fem_baseline.mesh import mesh_profile, mesh_sphere
+from fem_baseline.mesh import grid_for_nodes, mesh_profile, mesh_sphere
 from fem_baseline.pairs import get_pair
 from fem_baseline.quality import mesh_quality, signed_areas
 from fem_baseline.recovery import orientation_at
@@ -53,7 +53,7 @@ from nem.scene import RING_SHAPES, Scene
 from nem.solver.inertia import VelocityHistory
 from nem.solver.timestep import TimeStep, capillary_bound, proposed_step, step_or_restore
 
-__all__ = ["BOUNDARY_FLAGS", "FemStepper", "grid_for_nodes"]
+__all__ = ["BOUNDARY_FLAGS", "FemStepper"]
 
 # Bitmask written as point_data["boundary"].
 BOUNDARY_FLAGS: dict[str, int] = {"plate": 1, "axis": 2, "free": 4, "lateral": 8}
@@ -63,14 +63,17 @@ BOUNDARY_FLAGS: dict[str, int] = {"plate": 1, "axis": 2, "free": 4, "lateral": 8
 REPEAT_FACTOR = 0.9
 #: the most times ``fem.remesh`` halves a move that inverts a triangle on a fresh mesh
 MAX_HALVINGS = 6
-#: the step record of ``fem.remesh``: count, most vertices a remesh gave, the volume the step's
-#: move corrections put back (``fem_baseline.surface``), total wall time [s], the last transfer's
-#: relative changes of ∫a dV (largest component, against ∫ tr a dV) and of the volume, and the
-#: resampling's change of volume before its correction
-NO_REMESH = {"n_remesh": 0, "remesh_vertices_max": 0, "volume_corrected": 0.0} | dict.fromkeys(
-    ("remesh_s", "remesh_a_change", "remesh_volume_change", "remesh_resample_volume"), 0.0
+#: the step record of ``fem.remesh``: count, overhanging noses the resampling closed, most
+#: vertices a remesh gave, the volume the step's move corrections put back
+#: (``fem_baseline.surface``), total wall time [s], the last transfer's relative changes of ∫a dV
+#: (largest component, against ∫ tr a dV) and of the volume, and the resampling's change of
+#: volume before its correction
+_REMESH_FLOATS = (
+    "volume_corrected remesh_s remesh_a_change remesh_volume_change remesh_resample_volume"
 )
-
+NO_REMESH = {"n_remesh": 0, "remesh_overhangs": 0, "remesh_vertices_max": 0} | dict.fromkeys(
+    _REMESH_FLOATS.split(), 0.0
+)
 
 #: the stepper's state a refused step restores
 _MOVED = "mesh a solution step_count on_plate history vertex_history gradient_history linear"
@@ -79,13 +82,6 @@ _STATE = (*_MOVED.split(), "remesh_record", "remesh_quality")
 
 class _Inverted(BlowUp):
     """A move that inverts a triangle (``fem.remesh`` remeshes and tries the move again)."""
-
-
-def grid_for_nodes(nodes: int, R: float, mean_height: float, kind: str) -> tuple[int, int]:
-    """Quads (nr, nz) giving about ``nodes`` vertices with near-square cells on average."""
-    cells = nodes / 2 if kind == "criss-cross" else nodes  # criss-cross adds a centre per quad
-    nz = max(2, round(np.sqrt(cells * mean_height / R)))
-    return max(2, round(cells / nz)), nz
 
 
 class FemStepper:
@@ -334,7 +330,9 @@ class FemStepper:
         tic = time.perf_counter()
         old, sol, a_old = self.mesh, self.solution, self.a
         poly = mesh_polygon(old, boundary_loops(old))
-        poly, plate, resample_change = resampled(old, poly, self.size_rule, self.on_plate)
+        poly, plate, resample_change, overhangs = resampled(
+            old, poly, self.size_rule, self.on_plate
+        )
         out = remesh(old, poly)
         new = out.mesh
         a = carried(old, out, self.a, orientation_at)
@@ -364,6 +362,7 @@ class FemStepper:
         self.remesh_record = {
             **r,
             "n_remesh": r["n_remesh"] + 1,
+            "remesh_overhangs": r["remesh_overhangs"] + overhangs,
             "remesh_s": r["remesh_s"] + time.perf_counter() - tic,
             "remesh_a_change": a_change,
             "remesh_volume_change": volume_change,

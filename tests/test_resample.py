@@ -13,7 +13,15 @@ from skfem import MeshTri
 from fem_baseline.mesh import mesh_profile
 from fem_baseline.quality import mesh_quality, signed_areas
 from fem_baseline.remesh import boundary_loops
-from fem_baseline.resample import MERGE, SPLIT, Polygon, SizeRule, mesh_polygon, resampled
+from fem_baseline.resample import (
+    MERGE,
+    SPLIT,
+    Polygon,
+    SizeRule,
+    _untangled,
+    mesh_polygon,
+    resampled,
+)
 from fem_baseline.surface import landed, volume_restored
 from fem_baseline.transfer import integral_p1
 from nem.solver.contact import CROWD_SPACINGS
@@ -42,7 +50,7 @@ def test_resampling_changes_the_free_surface_and_restores_the_volume():
     rule = SizeRule(initial=1.5e-4, nodes=mesh.nvertices)
     poly = mesh_polygon(mesh, boundary_loops(mesh))
     plate = np.isclose(mesh.p[1], 0.0)
-    new, on_plate, change = resampled(mesh, poly, rule, plate)
+    new, on_plate, change, _ = resampled(mesh, poly, rule, plate)
     # vertices were removed near the axis (crowded) and added at the rim (stretched)
     kept = new.ends[0, new.s == 0.0]
     assert np.any(new.s > 0.0) and len(kept) < len(poly.xy) and change != 0.0
@@ -63,7 +71,7 @@ def test_splitting_alone_changes_no_volume():
     mesh = _film(10, 3)
     rule = SizeRule(initial=5e-5, nodes=10 * mesh.nvertices)  # every edge is long: only splits
     poly = mesh_polygon(mesh, boundary_loops(mesh))
-    new, _, change = resampled(mesh, poly, rule, np.isclose(mesh.p[1], 0.0))
+    new, _, change, _ = resampled(mesh, poly, rule, np.isclose(mesh.p[1], 0.0))
     assert len(new.xy) > 2 * len(poly.xy)
     assert abs(change) < 1e-13
     length = np.linalg.norm(np.diff(new.xy[new.edges()], axis=1)[:, 0], axis=1)
@@ -76,7 +84,7 @@ def test_remesh_of_a_resampled_polygon_keeps_its_volume():
 
     mesh = _film()
     poly = mesh_polygon(mesh, boundary_loops(mesh))
-    new, _, _ = resampled(mesh, poly, SizeRule.of(mesh), np.isclose(mesh.p[1], 0.0))
+    new, _, _, _ = resampled(mesh, poly, SizeRule.of(mesh), np.isclose(mesh.p[1], 0.0))
     out = remesh(mesh, new)
     assert np.array_equal(out.mesh.p[:, : len(new.xy)].T, new.xy)
     assert abs(_volume(out.mesh) / _volume(mesh) - 1.0) < 1e-10
@@ -109,7 +117,7 @@ def test_rolling_contact_vertex_lands_keeping_the_volume():
     mesh = mesh.with_boundaries({k: np.array([facets[e] for e in v]) for k, v in tags.items()})
     poly = mesh_polygon(mesh, boundary_loops(mesh))
     plate = np.array([True, True, False, False, False])
-    new, on_plate, change = resampled(mesh, poly, SizeRule(0.4, 5), plate)
+    new, on_plate, change, _ = resampled(mesh, poly, SizeRule(0.4, 5), plate)
     # vertex 2 is on the plate beyond the old contact line, the volume unchanged by its landing
     at = np.flatnonzero((new.ends[0] == 2) & (new.s == 0.0))
     assert on_plate[at].all() and new.xy[at, 1] == 0.0 and new.xy[at, 0] > 1.0
@@ -203,7 +211,7 @@ def test_landing_beside_the_contact_vertex_retires_it(delta):
 
     mesh, plate = _rolled_wedge(delta)
     poly = mesh_polygon(mesh, boundary_loops(mesh))
-    new, on_plate, _ = resampled(mesh, poly, SizeRule(0.4, mesh.nvertices), plate)
+    new, on_plate, _, _ = resampled(mesh, poly, SizeRule(0.4, mesh.nvertices), plate)
     assert np.any(on_plate & (new.xy[:, 0] > 1.0))  # the rolled vertex landed past r = 1
     e = new.edges()
     length = np.linalg.norm(new.xy[e[:, 1]] - new.xy[e[:, 0]], axis=1)
@@ -212,3 +220,50 @@ def test_landing_beside_the_contact_vertex_retires_it(delta):
     assert signed_areas(out.mesh.p, out.mesh.t).min() > 0.0
     assert mesh_quality(out.mesh.p, out.mesh.t).min_angle_deg > 15.0
     assert abs(_volume(out.mesh) / _volume(mesh) - 1.0) < 1e-10
+
+
+def _rectangle_polygon(top: list[tuple[float, float]]) -> Polygon:
+    """The polygon of [0, 4] × [0, 1], counter-clockwise from the axis foot, with ``top`` (r, z)
+    as its free surface from r = 4 towards the axis."""
+    xy = np.array([(0.0, 0.0), (4.0, 0.0), *top, (2.0, 1.0), (1.0, 1.0), (0.0, 1.0)])
+    n = len(xy)
+    tags = np.array(["plate"] + ["free"] * (n - 2) + ["axis"], dtype=object)
+    ids = np.arange(n)
+    return Polygon(xy, [ids], np.vstack([ids, ids]), np.zeros(n), tags, np.full(n, 0.25))
+
+
+#: the free surface from the rim: straight, and rolled over so that C → D crosses A → B
+STRAIGHT = [(4.0, 1.0), (3.8, 1.0), (3.6, 1.0), (3.4, 1.0), (3.0, 1.0)]
+ROLLED = [(4.0, 1.0), (3.4, 1.0), (3.6, 1.3), (3.7, 0.8), (3.0, 1.0)]
+
+
+def test_a_nose_that_has_rolled_over_the_film_is_cut_out_at_the_crossing():
+    """A free surface that crosses itself (gmsh cannot mesh it, ``fem_baseline.remesh``
+    refuses it) is split at the crossing point, its smaller loop dropped and the volume the
+    loops' winding held restored, so the remesh goes on (docs/ale_remesh.md)."""
+    pytest.importorskip("gmsh")
+    from fem_baseline.remesh import remesh
+    from nem.geometry.polygon import crossing_pairs
+
+    mesh = remesh(None, _rectangle_polygon(STRAIGHT)).mesh
+    poly = mesh_polygon(mesh, boundary_loops(mesh))
+    moved = poly.xy.copy()
+    for before, after in zip(STRAIGHT, ROLLED, strict=True):
+        moved[np.flatnonzero(np.all(poly.xy == before, axis=1))] = after
+    rolled = replace(poly, xy=moved)
+    assert crossing_pairs(rolled.xy[rolled.edges()], depth=0.0)[0].size == 1
+    cut, _, cuts = _untangled(rolled, moved[:, 1] == 0)
+    # the crossing point (3.66, 1) is a vertex; the rolled-over vertices B and C are gone
+    assert cuts == 1 and np.min(np.linalg.norm(cut.xy - [3.66, 1.0], axis=1)) < 1e-12
+    for gone in ROLLED[1:3]:
+        assert np.min(np.linalg.norm(cut.xy - gone, axis=1)) > 0.1
+    assert len(cut.xy) == len(rolled.xy) - 1
+    new, _, change, overhangs = resampled(
+        mesh, rolled, SizeRule(0.4, mesh.nvertices), moved[:, 1] == 0
+    )
+    assert overhangs == 1 and change != 0.0
+    assert crossing_pairs(new.xy[new.edges()], depth=0.0)[0].size == 0
+    assert abs(new.volume() / rolled.volume() - 1.0) < 1e-10
+    out = remesh(mesh, new)
+    assert signed_areas(out.mesh.p, out.mesh.t).min() > 0.0
+    assert abs(_volume(out.mesh) / rolled.volume() - 1.0) < 1e-10
