@@ -50,6 +50,12 @@ SOLVERS = {
 }
 TARGET = 1e-3  # the accuracy target for the EBP thinning
 DROP_FRACTION = 0.5  # run the drop to this fraction of the EBP crossing time
+#: The thin drop's reference (work–precision and verdict studies): the finest runs of two
+#: different discretisations, on this many nodes (quick, full); NEM converges from above and
+#: PFEM P2–P1 within 1e-5, so they agree to < 1e-4 from about 5000 nodes
+#: (``verdict.drop.reference_diff``).
+DROP_REFERENCE = ("nem", "pfem_p2p1")
+DROP_REFERENCE_NODES = (800, 7200)
 
 
 def solver_for(method: str, scene) -> tuple[str, dict]:

@@ -51,7 +51,6 @@ from verification.verdict import Point, reference, verdict
 METHODS = ("nem", "fem_p2p1", "pfem_p2p1", "pfem_mini", "fem_p2p1_remesh")
 LEVELS = (1e-3, 1e-4)
 REPEATS = 3
-REFERENCE = ("nem", "pfem_p2p1")  # two different discretisations of the drop's reference
 DROP_RATIO = 0.1
 REF_TOL = 1e-4
 STATIONARY = "manufactured"  # study 4's non-polynomial N_p = 7 problem
@@ -67,13 +66,13 @@ def settings(quick: bool) -> dict:
         return {
             "film": ((120, 240), 8, 0.025),
             "drop": ((150, 300), 5),
-            "ref_nodes": 800,
+            "ref_nodes": ebp.DROP_REFERENCE_NODES[0],
             "stationary": (4, 8),
         }
     return {
         "film": ((240, 480), 32, 0.00625),
         "drop": ((200, 400, 800), 10),
-        "ref_nodes": 2400,
+        "ref_nodes": ebp.DROP_REFERENCE_NODES[1],
         "stationary": (4, 8, 16, 32),
     }
 
@@ -122,7 +121,7 @@ def _film(quick: bool) -> dict[str, list[Point]]:
 def _drop(quick: bool) -> tuple[dict[str, list[Point]], dict]:
     nodes, steps = settings(quick)["drop"]
     ref_nodes = settings(quick)["ref_nodes"]
-    refs = {m: ebp.drop_run(m, DROP_RATIO, ref_nodes, steps) for m in REFERENCE}
+    refs = {m: ebp.drop_run(m, DROP_RATIO, ref_nodes, steps) for m in ebp.DROP_REFERENCE}
     values = {m: r["h_axis"] if r["status"] == "ok" else float("nan") for m, r in refs.items()}
     ref = reference({m: {"h_axis": v} for m, v in values.items()}, REF_TOL)
     agree, diff, h_ref = ref["agree"], ref["largest_diff"], ref["ref"]["h_axis"]

@@ -44,8 +44,8 @@ SPIN_METHODS = ("nem", "fem_p2p1", "pfem_p2p1", "pfem_mini", "fem_p2p1_remesh")
 def _drop_settings(quick: bool):
     """(node counts, steps, reference nodes, methods)."""
     if quick:
-        return (150, 300), 5, 800, ("nem", "fem_p1p0_stab", "fem_p2p1")
-    return (200, 400, 800), 10, 2400, METHODS
+        return (150, 300), 5, ebp.DROP_REFERENCE_NODES[0], ("nem", "fem_p1p0_stab", "fem_p2p1")
+    return (200, 400, 800), 10, ebp.DROP_REFERENCE_NODES[1], METHODS
 
 
 def _points(quick: bool) -> dict[str, dict[str, list[tuple[float, float]]]]:
@@ -65,7 +65,7 @@ def _points(quick: bool) -> dict[str, dict[str, list[tuple[float, float]]]]:
         for m in METHODS
     }
     dnodes, dsteps, ref_nodes, dmethods = _drop_settings(quick)
-    refs = {m: ebp.drop_run(m, DROP_RATIO, ref_nodes, dsteps) for m in ("fem_p2p1", "nem")}
+    refs = {m: ebp.drop_run(m, DROP_RATIO, ref_nodes, dsteps) for m in ebp.DROP_REFERENCE}
     good = [r["h_axis"] for r in refs.values() if r["status"] == "ok"]
     h_ref = float(np.mean(good)) if good else float("nan")
     pts["drop"], fails = {}, {}
