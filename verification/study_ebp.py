@@ -27,6 +27,7 @@ from nem import exact_solutions as nem_exact
 from nem.driver import run as run_scene
 from nem.registry import make_stepper
 from nem.scene import load_scene
+from verification import run_cache
 from verification.fits import loglog_slope
 from verification.methods import METHODS
 
@@ -164,6 +165,18 @@ def drop_run(method: str, ratio: float, nodes: int, steps: int, *, fresh: bool =
     ``fresh``: run again rather than reuse this process's run.
     """
     return (_drop_run.__wrapped__ if fresh else _drop_run)(method, ratio, nodes, steps)
+
+
+def drop_reference(ratio: float, nodes: int, steps: int) -> dict[str, dict]:
+    """The thin drop's reference runs, ``drop_run`` of each ``DROP_REFERENCE`` method: computed
+    once per verification and read by every study that asks (``verification.run_cache``)."""
+    return {
+        m: run_cache.shared(
+            {"drop_reference": m, "ratio": ratio, "nodes": nodes, "steps": steps},
+            lambda m=m: drop_run(m, ratio, nodes, steps),
+        )
+        for m in DROP_REFERENCE
+    }
 
 
 @cache

@@ -121,7 +121,7 @@ def _film(quick: bool) -> dict[str, list[Point]]:
 def _drop(quick: bool) -> tuple[dict[str, list[Point]], dict]:
     nodes, steps = settings(quick)["drop"]
     ref_nodes = settings(quick)["ref_nodes"]
-    refs = {m: ebp.drop_run(m, DROP_RATIO, ref_nodes, steps) for m in ebp.DROP_REFERENCE}
+    refs = ebp.drop_reference(DROP_RATIO, ref_nodes, steps)
     values = {m: r["h_axis"] if r["status"] == "ok" else float("nan") for m, r in refs.items()}
     ref = reference({m: {"h_axis": v} for m, v in values.items()}, REF_TOL)
     agree, diff, h_ref = ref["agree"], ref["largest_diff"], ref["ref"]["h_axis"]

@@ -65,7 +65,7 @@ def _points(quick: bool) -> dict[str, dict[str, list[tuple[float, float]]]]:
         for m in METHODS
     }
     dnodes, dsteps, ref_nodes, dmethods = _drop_settings(quick)
-    refs = {m: ebp.drop_run(m, DROP_RATIO, ref_nodes, dsteps) for m in ebp.DROP_REFERENCE}
+    refs = ebp.drop_reference(DROP_RATIO, ref_nodes, dsteps)
     good = [r["h_axis"] for r in refs.values() if r["status"] == "ok"]
     h_ref = float(np.mean(good)) if good else float("nan")
     pts["drop"], fails = {}, {}
